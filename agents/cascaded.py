@@ -1,0 +1,78 @@
+"""A simple cascaded controller in the target frame N.
+
+Outer loop: PD on the relative position, plus feed-forward of the fictitious accelerations of
+the rotating frame measured by the target's gyro and of its specific force (the IMU), giving
+the specific force the drone must produce in N (the relative model solved for ``R T e3``)::
+
+    F = kp (p_ref - p) + kd (v_ref - v) + 2 Omega x v + Omega x (Omega x p) + a_imu
+
+Inner loop: thrust ``T = F . z_B`` and body rates from the attitude error to the frame whose z
+axis is ``F / |F|`` (yaw held to N's x axis), plus ``R_BN Omega`` so the attitude is held in a
+yawing frame. Only the observation is read (never ``info["world"]``). ``beta`` is not measured
+and taken as zero, as in the paper's MPC.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from typing import Any
+
+import numpy as np
+
+from agents.base import obs_field
+from coni_gym.dynamics import quat_to_rot
+from coni_gym.envs.core import ActionLimits
+
+
+@dataclass
+class CascadedConfig:
+    kp: tuple[float, float, float] = (6.0, 6.0, 8.0)  # 1/s^2
+    kd: tuple[float, float, float] = (4.0, 4.0, 5.0)  # 1/s
+    k_att: float = 10.0  # 1/s, body-rate command per rad of attitude error
+    max_tilt_deg: float = 45.0
+    feedforward: bool = True  # fictitious terms and the IMU's specific force
+
+
+@dataclass
+class Cascaded:
+    """Relative-frame PD with IMU feed-forward, mapped to thrust and body rates."""
+
+    limits: ActionLimits = field(default_factory=ActionLimits)
+    config: CascadedConfig = field(default_factory=CascadedConfig)
+    g: float = 9.81
+
+    @classmethod
+    def for_env(cls, env: Any, **overrides: Any) -> Cascaded:
+        base = env.unwrapped
+        return cls(limits=base.limits, config=CascadedConfig(**overrides), g=base.core.g)
+
+    def reset(self, seed: int | None = None) -> None:
+        """Stateless: nothing to reset."""
+
+    def act(self, obs: np.ndarray, info: dict[str, Any] | None = None) -> np.ndarray:
+        c = self.config
+        p, v, q = obs_field(obs, "rel_pos"), obs_field(obs, "rel_vel"), obs_field(obs, "rel_quat")
+        acc, om = obs_field(obs, "imu_acc"), obs_field(obs, "imu_gyro")
+        p_ref, v_ref = obs_field(obs, "ref_pos"), obs_field(obs, "ref_vel")
+        force = np.asarray(c.kp) * (p_ref - p) + np.asarray(c.kd) * (v_ref - v)
+        if c.feedforward:
+            force += 2.0 * np.cross(om, v) + np.cross(om, np.cross(om, p)) + acc
+        else:
+            force[2] += self.g
+        # keep the thrust direction within the tilt limit, and pointing up
+        force[2] = max(force[2], 0.5 * self.g)
+        horiz = np.hypot(force[0], force[1])
+        max_h = force[2] * np.tan(np.radians(c.max_tilt_deg))
+        if horiz > max_h:
+            force[:2] *= max_h / horiz
+        rot = quat_to_rot(q / np.linalg.norm(q))
+        z_des = force / np.linalg.norm(force)
+        y_des = np.cross(z_des, [1.0, 0.0, 0.0])
+        y_des /= np.linalg.norm(y_des)
+        x_des = np.cross(y_des, z_des)
+        r_des = np.column_stack([x_des, y_des, z_des])
+        e_mat = r_des.T @ rot - rot.T @ r_des
+        e_att = 0.5 * np.array([e_mat[2, 1], e_mat[0, 2], e_mat[1, 0]])
+        rates = -c.k_att * e_att + (rot.T @ om if c.feedforward else 0.0)
+        thrust = float(force @ rot[:, 2])
+        return self.limits.to_action(np.array([thrust, *rates])).astype(np.float32)

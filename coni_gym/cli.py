@@ -1,0 +1,133 @@
+"""``coni-gym``: command-line entry point. ``--json`` prints exactly one JSON object on stdout."""
+
+from __future__ import annotations
+
+import argparse
+import contextlib
+import json
+import math
+import os
+import sys
+from typing import Any
+
+
+def _positive_int(s: str) -> int:
+    v = int(s)
+    if v < 1:
+        raise argparse.ArgumentTypeError(f"must be an integer >= 1, got {s}")
+    return v
+
+
+def _finite(s: str) -> float:
+    v = float(s)
+    if not math.isfinite(v):
+        raise argparse.ArgumentTypeError(f"must be a finite number, got {s}")
+    return v
+
+
+def build_parser() -> argparse.ArgumentParser:
+    from agents import AGENT_NAMES
+    from coni_gym.evaluation import TASK_NAMES
+    from coni_gym.targets import PROFILE_NAMES
+
+    p = argparse.ArgumentParser(prog="coni-gym", description=__doc__)
+    sub = p.add_subparsers(dest="command", required=True)
+
+    e = sub.add_parser("eval", help="run an agent on a task and report the paper's metrics")
+    e.add_argument("--task", default="hover", choices=TASK_NAMES)
+    e.add_argument("--agent", default="cascaded", choices=AGENT_NAMES)
+    e.add_argument("--target", default="circle", choices=[n for n in PROFILE_NAMES
+                                                          if n != "scripted"])
+    e.add_argument("--r", type=_finite, default=None, help="range r (m); task default if unset")
+    e.add_argument("--v", type=_finite, default=None, help="target speed v (m/s)")
+    e.add_argument("--omega", type=_finite, default=None, help="target yaw rate omega (rad/s)")
+    e.add_argument("--episodes", type=_positive_int, default=1)
+    e.add_argument("--seed", type=int, default=0)
+    e.add_argument("--noise", default="paper", choices=["paper", "none"])
+    e.add_argument("--sim-profile", default="ideal", choices=["ideal", "realistic"])
+    e.add_argument("--max-episode-steps", type=_positive_int, default=None)
+    e.add_argument("--json", action="store_true", help="one JSON object on stdout")
+
+    b = sub.add_parser("bench", help="benchmarks (throughput)")
+    bsub = b.add_subparsers(dest="what", required=True)
+    be = bsub.add_parser("env", help="single-env env.step throughput")
+    be.add_argument("--steps", type=_positive_int, default=30000)
+    be.add_argument("--repeats", type=_positive_int, default=3)
+    be.add_argument("--json", action="store_true")
+    return p
+
+
+@contextlib.contextmanager
+def _stdout_to_stderr(enabled: bool):
+    """Keep stdout for the one JSON object: anything else printed (banners) goes to stderr."""
+    if not enabled:
+        yield sys.stdout
+        return
+    real = sys.stdout
+    sys.stdout.flush()
+    saved = os.dup(1)
+    os.dup2(2, 1)  # C-level writers (solvers) too
+    sys.stdout = sys.stderr
+    try:
+        yield os.fdopen(os.dup(saved), "w")
+    finally:
+        sys.stdout.flush()
+        os.dup2(saved, 1)
+        os.close(saved)
+        sys.stdout = real
+
+
+def _print_summary(res: dict[str, Any]) -> None:
+    c = res["config"]
+    print(f"{c['task']} / {c['agent']} on a {c['target']} target {c['target_kwargs']}, "
+          f"r = {c['r']}, noise {c['noise']}, sim {c['sim_profile']}")
+    print(f"{'episode':>7} {'seed':>5} {'e_mean est [m]':>15} {'e_mean true [m]':>16} "
+          f"{'steps':>6} {'failed':>7} {'success':>8}")
+    for i, ep in enumerate(res["episodes"]):
+        print(f"{i:>7} {ep['seed']:>5} {ep['mean_tracking_error']:>15.4f} "
+              f"{ep['mean_tracking_error_true']:>16.4f} {ep['steps']:>6} {str(ep['failed']):>7} "
+              f"{str(ep['success']):>8}" + (f"  ({ep['termination_reason']})"
+                                             if ep["termination_reason"] else ""))
+    print(f"mean tracking error {res['mean_tracking_error']:.4f} m (estimate, paper's e_i), "
+          f"{res['mean_tracking_error_true']:.4f} m (true); failure rate "
+          f"{res['failure_rate']:.2f}, success rate {res['success_rate']:.2f}")
+    if "solve_time_ms" in res:
+        s = res["solve_time_ms"]
+        print(f"solve time median {s['median']:.3f} ms, p99 {s['p99']:.3f} ms")
+
+
+def main(argv: list[str] | None = None) -> int:
+    args = build_parser().parse_args(argv)
+    as_json = getattr(args, "json", False)
+    try:
+        with _stdout_to_stderr(as_json) as out:
+            if args.command == "eval":
+                from coni_gym.evaluation import evaluate
+
+                env_kwargs = {}
+                if args.max_episode_steps:
+                    env_kwargs["max_episode_steps"] = args.max_episode_steps
+                res = evaluate(task=args.task, agent=args.agent, target=args.target, r=args.r,
+                               v=args.v, omega=args.omega, episodes=args.episodes,
+                               seed=args.seed, noise=args.noise, sim_profile=args.sim_profile,
+                               env_kwargs=env_kwargs)
+                if not as_json:
+                    _print_summary(res)
+            elif args.command == "bench" and args.what == "env":
+                from coni_gym.bench import bench_env
+
+                res = bench_env(steps=args.steps, repeats=args.repeats)
+                if not as_json:
+                    print(f"single env: {res['single_steps_per_s']:,.0f} steps/s "
+                          f"({res['actions']}, paper noise)")
+            if as_json:
+                out.write(json.dumps(res) + "\n")
+                out.flush()
+    except (ValueError, TypeError) as err:
+        print(f"coni-gym: error: {err}", file=sys.stderr)
+        return 2
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())

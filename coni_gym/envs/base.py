@@ -1,0 +1,195 @@
+"""The single Gymnasium environment shell around the batched core (``num_envs = 1``)."""
+
+from __future__ import annotations
+
+import math
+from typing import Any
+
+import gymnasium as gym
+import numpy as np
+
+from coni_gym.envs.core import (
+    M_EFFORT,
+    M_ERR_EST,
+    M_ERR_TRUE,
+    M_R_ALIVE,
+    M_R_CRASH,
+    M_R_EFFORT,
+    M_R_TRACK,
+    M_R_VEL,
+    M_REWARD,
+    M_TERM,
+    OBS_DIM,
+    TERM_NONE,
+    TERM_REASONS,
+    ActionLimits,
+    RewardWeights,
+    SimCore,
+)
+from coni_gym.tasks.base import Task
+
+FAILURE_THRESHOLD = 0.30  # m, mean e_i above which an episode is a tracking failure (paper)
+DEFAULT_MAX_STEPS = 1500
+
+
+class ConiEnv(gym.Env):
+    """Base of the coni-gym tasks: the quadrotor controlled in the frame N of a moving target.
+
+    Subclasses build their :class:`~coni_gym.tasks.base.Task` and may refine the episode
+    summary; physics, sensors, reward and termination live in :mod:`coni_gym.envs.core`.
+    """
+
+    metadata = {"render_modes": ["rgb_array"], "render_fps": 100}
+
+    def __init__(
+        self,
+        task: Task,
+        target: Any = "circle",
+        target_kwargs: dict[str, Any] | None = None,
+        noise: Any = "paper",
+        sim_profile: Any = "ideal",
+        randomize: bool | dict[str, Any] | None = None,
+        max_episode_steps: int | None = None,
+        render_mode: str | None = None,
+        g: float = 9.81,
+        n_substeps: int = 2,
+        reward_weights: dict[str, float] | None = None,
+    ) -> None:
+        if render_mode is not None and render_mode not in self.metadata["render_modes"]:
+            raise ValueError(f"unknown render_mode {render_mode!r}; valid: None, "
+                             f"{', '.join(self.metadata['render_modes'])}")
+        self.render_mode = render_mode
+        self.core = SimCore(
+            task, num_envs=1, target=target, target_kwargs=target_kwargs, noise=noise,
+            sim_profile=sim_profile, randomize=randomize, g=g, n_substeps=n_substeps,
+            reward=RewardWeights(**(reward_weights or {})),
+        )
+        self.task = task
+        self.limits: ActionLimits = self.core.limits
+        self.dt = self.core.dt
+        self._max_steps_arg = max_episode_steps
+        self.observation_space = gym.spaces.Box(-np.inf, np.inf, (OBS_DIM,), np.float32)
+        self.action_space = gym.spaces.Box(-1.0, 1.0, (4,), np.float32)
+        self._act = np.zeros((1, 4))
+        self._ep: dict[str, float] = {}
+        self._history: list[np.ndarray] = []
+
+    # -- Gymnasium API ---------------------------------------------------------------------
+    def reset(self, *, seed: int | None = None, options: dict[str, Any] | None = None,
+              ) -> tuple[np.ndarray, dict[str, Any]]:
+        super().reset(seed=seed)
+        self.core.reset_envs(np.zeros(1, dtype=np.int64), [self.np_random], self.np_random)
+        self._ep = {"steps": 0, "sum_err": 0.0, "sum_err_true": 0.0, "sum_effort": 0.0,
+                    "return": 0.0}
+        self._history = []
+        return self.core.obs[0].copy(), self._info()
+
+    def step(self, action: Any) -> tuple[np.ndarray, float, bool, bool, dict[str, Any]]:
+        """Apply ``action`` (normalised, ``[-1, 1]^4``; values outside are clipped) for 10 ms."""
+        a = np.asarray(action, dtype=np.float64)
+        if a.shape != (4,):
+            raise ValueError(f"action must have shape (4,), got {a.shape}")
+        if not math.isfinite(a.sum()) and not np.isfinite(a).all():
+            raise ValueError(f"action contains NaN or inf: {a.tolist()}")
+        self._act[0] = a
+        core = self.core
+        core.step(self._act, self.np_random)
+        m = core.metrics[0]
+        terminated = m[M_TERM] != TERM_NONE
+        ep = self._ep
+        ep["steps"] += 1
+        ep["sum_err"] += m[M_ERR_EST]
+        ep["sum_err_true"] += m[M_ERR_TRUE]
+        ep["sum_effort"] += m[M_EFFORT]
+        ep["return"] += m[M_REWARD]
+        truncated = not terminated and ep["steps"] >= self.max_episode_steps
+        info = self._info()
+        # ``gym.make``'s TimeLimit may end the episode without telling the env, so the success
+        # of the episode so far is in every step's info; it is final at the episode's end.
+        if terminated or truncated:
+            info["episode_metrics"] = self.episode_metrics(terminated)
+            info["is_success"] = info["episode_metrics"]["success"]
+        else:
+            info["is_success"] = self.success_so_far()
+        if self.render_mode is not None:
+            self._history.append(np.concatenate([core.drone[0, :3], core.target_state[0, :3],
+                                                 core.rel[0, :3], core.ref[0, :3]]))
+        return core.obs[0].copy(), float(m[M_REWARD]), bool(terminated), truncated, info
+
+    @property
+    def max_episode_steps(self) -> int:
+        """The env's own step limit (``gym.make``'s ``max_episode_steps`` goes to TimeLimit)."""
+        return self._max_steps_arg or self.default_max_steps()
+
+    def default_max_steps(self) -> int:
+        return DEFAULT_MAX_STEPS
+
+    # -- episode summary ---------------------------------------------------------------------
+    def episode_metrics(self, terminated: bool) -> dict[str, Any]:
+        """The paper's metrics for the episode so far (DESIGN.md, metrics)."""
+        ep = self._ep
+        n = max(ep["steps"], 1)
+        mean_err = ep["sum_err"] / n
+        reason = TERM_REASONS[int(self.core.metrics[0, M_TERM])] if terminated else ""
+        failed = bool(terminated or mean_err > FAILURE_THRESHOLD)
+        out = {
+            "steps": int(ep["steps"]),
+            "duration_s": float(ep["steps"] * self.dt),
+            "mean_tracking_error": float(mean_err),
+            "mean_tracking_error_true": float(ep["sum_err_true"] / n),
+            "control_effort": float(ep["sum_effort"] / n),
+            "return": float(ep["return"]),
+            "terminated": bool(terminated),
+            "termination_reason": reason,
+            "failed": failed,
+        }
+        out["success"] = self.task_success(out)
+        return out
+
+    def success_so_far(self) -> bool:
+        ep = self._ep
+        return bool(ep["sum_err"] <= FAILURE_THRESHOLD * max(ep["steps"], 1))
+
+    def task_success(self, metrics: dict[str, Any]) -> bool:
+        return not metrics["failed"]
+
+    # -- info ----------------------------------------------------------------------------------
+    def _info(self) -> dict[str, Any]:
+        c = self.core
+        m = c.metrics[0]
+        rel, est = c.rel[0].copy(), c.est[0].copy()
+        imu, raw = c.imu_filt[0].copy(), c.imu_raw[0].copy()
+        d, ts = c.drone[0].copy(), c.target_state[0].copy()
+        info = {
+            "t": float(c.t[0]),
+            "tracking_error": float(m[M_ERR_EST]),
+            "tracking_error_true": float(m[M_ERR_TRUE]),
+            "rel_state": rel,
+            "rel_state_est": est,
+            "imu": {"acc": imu[0:3], "gyro": imu[3:6]},
+            "imu_raw": {"acc": raw[0:3], "gyro": raw[3:6]},
+            "ref": c.ref[0].copy(),
+            "command": c.cmd[0].copy(),
+            "reward_alive": float(m[M_R_ALIVE]),
+            "reward_tracking": float(m[M_R_TRACK]),
+            "reward_velocity": float(m[M_R_VEL]),
+            "reward_effort": float(m[M_R_EFFORT]),
+            "reward_crash": float(m[M_R_CRASH]),
+            "world": {
+                "drone": {"pos": d[0:3], "vel": d[3:6], "quat": d[6:10], "body_rate": d[10:13],
+                          "thrust": float(d[13])},
+                "target": {"pos": ts[0:3], "vel": ts[3:6], "acc": ts[6:9], "quat": ts[9:13],
+                           "omega": ts[13:16], "beta": ts[16:19]},
+            },
+        }
+        if m[M_TERM] != TERM_NONE:
+            info["termination_reason"] = TERM_REASONS[int(m[M_TERM])]
+        return info
+
+    # -- rendering -----------------------------------------------------------------------------
+    def render(self) -> np.ndarray | None:
+        if self.render_mode != "rgb_array":
+            return None
+        from coni_gym.viz.frames import render_frame
+
+        return render_frame(np.array(self._history).reshape(-1, 12), self.task)

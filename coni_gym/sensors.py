@@ -1,0 +1,180 @@
+"""Onboard measurements: the relative estimate (p, v, q_NB) and the target IMU (batched kernels).
+
+The truth is derived from the world-frame states of both bodies (never from the relative model):
+
+* ``p = R_NW (t_B - t_N)``, ``v = dp/dt = R_NW (v_B - v_N) - Omega x p``, ``q_NB = q_WN^-1 q_WB``;
+* accelerometer: specific force ``R_NW (a_N - g_W)`` (a target at rest reads ``(0, 0, +g)``);
+* gyro: ``Omega_N``.
+
+Measurements add Gaussian noise (per axis; the attitude as a small rotation vector), pass through
+a latency ring buffer and optional dropout (the estimate holds its last value), and the IMU is
+averaged over the last ``imu_window`` samples (pre-filled at reset with the first reading).
+
+Paper defaults (section IV-A): sigma_p 0.025 m, sigma_v 0.025 m/s, sigma_att 0.044 rad,
+sigma_acc 0.025 m/s^2, sigma_gyro 0.044 rad/s.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, fields
+from typing import Any
+
+import numpy as np
+from numba import njit
+
+#: layout of one measurement row: rel(10) = p, v, q_NB; imu(6) = acc, gyro
+MEAS_DIM = 16
+N_NOISE = 15  # standard normals a step: p(3) v(3) att(3) acc(3) gyro(3)
+RING_LEN = 16  # latency buffer length: at most RING_LEN - 1 steps of delay
+
+
+@dataclass(frozen=True)
+class NoiseConfig:
+    """Standard deviations of the onboard measurements, per axis."""
+
+    pos: float = 0.025  # m
+    vel: float = 0.025  # m/s
+    att: float = 0.044  # rad (rotation vector)
+    acc: float = 0.025  # m/s^2
+    gyro: float = 0.044  # rad/s
+
+    def as_array(self) -> np.ndarray:
+        return np.array([self.pos, self.vel, self.att, self.acc, self.gyro], dtype=float)
+
+    @property
+    def is_zero(self) -> bool:
+        return not any((self.pos, self.vel, self.att, self.acc, self.gyro))
+
+
+NOISE_PRESETS = {"paper": NoiseConfig(), "none": NoiseConfig(0.0, 0.0, 0.0, 0.0, 0.0)}
+
+
+def make_noise(noise: str | dict[str, float] | NoiseConfig | None) -> NoiseConfig:
+    """``"paper"`` (default), ``"none"``, a dict of sigmas (keys pos, vel, att, acc, gyro)."""
+    if noise is None:
+        return NOISE_PRESETS["paper"]
+    if isinstance(noise, NoiseConfig):
+        return noise
+    if isinstance(noise, str):
+        if noise not in NOISE_PRESETS:
+            raise ValueError(f"unknown noise {noise!r}; valid: 'paper', 'none' or a dict with keys "
+                             f"{[f.name for f in fields(NoiseConfig)]}")
+        return NOISE_PRESETS[noise]
+    if isinstance(noise, dict):
+        valid = [f.name for f in fields(NoiseConfig)]
+        bad = sorted(set(noise) - set(valid))
+        if bad:
+            raise ValueError(f"unknown noise key(s) {bad}; valid keys: {valid}")
+        vals: dict[str, Any] = {**NOISE_PRESETS["paper"].__dict__, **noise}
+        for k, v in vals.items():
+            if not isinstance(v, int | float) or not math.isfinite(v) or v < 0:
+                raise ValueError(f"noise {k!r} must be a finite number >= 0, got {v!r}")
+        return NoiseConfig(**{k: float(v) for k, v in vals.items()})
+    raise ValueError(f"noise must be 'paper', 'none' or a dict of sigmas, got {noise!r}")
+
+
+@njit(cache=True)
+def relative_truth(drone, tgt, g, rel, imu):
+    """True relative state ``rel`` (B, 10) and exact IMU ``imu`` (B, 6) from world states."""
+    for b in range(drone.shape[0]):
+        d = drone[b]
+        t = tgt[b]
+        nw, nx, ny, nz = t[9], t[10], t[11], t[12]
+        # R_WN columns; p = R_WN^T (t_B - t_N)
+        r00 = 1 - 2 * (ny * ny + nz * nz)
+        r01 = 2 * (nx * ny - nw * nz)
+        r02 = 2 * (nx * nz + nw * ny)
+        r10 = 2 * (nx * ny + nw * nz)
+        r11 = 1 - 2 * (nx * nx + nz * nz)
+        r12 = 2 * (ny * nz - nw * nx)
+        r20 = 2 * (nx * nz - nw * ny)
+        r21 = 2 * (ny * nz + nw * nx)
+        r22 = 1 - 2 * (nx * nx + ny * ny)
+        dx, dy, dz = d[0] - t[0], d[1] - t[1], d[2] - t[2]
+        ux, uy, uz = d[3] - t[3], d[4] - t[4], d[5] - t[5]
+        px = r00 * dx + r10 * dy + r20 * dz
+        py = r01 * dx + r11 * dy + r21 * dz
+        pz = r02 * dx + r12 * dy + r22 * dz
+        ox, oy, oz = t[13], t[14], t[15]
+        rel[b, 0], rel[b, 1], rel[b, 2] = px, py, pz
+        rel[b, 3] = r00 * ux + r10 * uy + r20 * uz - (oy * pz - oz * py)
+        rel[b, 4] = r01 * ux + r11 * uy + r21 * uz - (oz * px - ox * pz)
+        rel[b, 5] = r02 * ux + r12 * uy + r22 * uz - (ox * py - oy * px)
+        # q_NB = conj(q_WN) (x) q_WB
+        bw, bx, by, bz = d[6], d[7], d[8], d[9]
+        qw = nw * bw + nx * bx + ny * by + nz * bz
+        qx = nw * bx - nx * bw - ny * bz + nz * by
+        qy = nw * by + nx * bz - ny * bw - nz * bx
+        qz = nw * bz - nx * by + ny * bx - nz * bw
+        if qw < 0.0:  # one hemisphere, for readability only: q and -q are one attitude
+            qw, qx, qy, qz = -qw, -qx, -qy, -qz
+        rel[b, 6], rel[b, 7], rel[b, 8], rel[b, 9] = qw, qx, qy, qz
+        ax, ay, az = t[6], t[7], t[8] + g
+        imu[b, 0] = r00 * ax + r10 * ay + r20 * az
+        imu[b, 1] = r01 * ax + r11 * ay + r21 * az
+        imu[b, 2] = r02 * ax + r12 * ay + r22 * az
+        imu[b, 3], imu[b, 4], imu[b, 5] = ox, oy, oz
+
+
+@njit(cache=True)
+def _noisy(rel, imu, z, sigma, out):
+    for i in range(6):
+        out[i] = rel[i] + z[i] * (sigma[0] if i < 3 else sigma[1])
+    # attitude: q (x) exp(delta), delta ~ N(0, sigma_att^2) per axis
+    ex, ey, ez = z[6] * sigma[2], z[7] * sigma[2], z[8] * sigma[2]
+    ang = math.sqrt(ex * ex + ey * ey + ez * ez)
+    if ang == 0.0:
+        for i in range(6, 10):
+            out[i] = rel[i]
+    else:
+        k = math.sin(0.5 * ang) / ang
+        dw, dx, dy, dz = math.cos(0.5 * ang), k * ex, k * ey, k * ez
+        qw, qx, qy, qz = rel[6], rel[7], rel[8], rel[9]
+        out[6] = qw * dw - qx * dx - qy * dy - qz * dz
+        out[7] = qw * dx + qx * dw + qy * dz - qz * dy
+        out[8] = qw * dy - qx * dz + qy * dw + qz * dx
+        out[9] = qw * dz + qx * dy - qy * dx + qz * dw
+        n = math.sqrt(out[6] ** 2 + out[7] ** 2 + out[8] ** 2 + out[9] ** 2)
+        sgn = 1.0 if out[6] >= 0.0 else -1.0
+        for i in range(6, 10):
+            out[i] *= sgn / n
+    for i in range(3):
+        out[10 + i] = imu[i] + z[9 + i] * sigma[3]
+        out[13 + i] = imu[3 + i] + z[12 + i] * sigma[4]
+
+
+@njit(cache=True)
+def sense(rel, imu, z, drop_u, sigma, latency, dropout, ring, ring_pos, imu_buf, imu_pos,
+          est, imu_raw, imu_filt, active, prefill):
+    """One measurement step for every active env; ``prefill`` fills the buffers (reset).
+
+    ``latency`` (B, 2): delay in control steps of the relative estimate and of the IMU.
+    """
+    m = np.empty(MEAS_DIM)
+    win = imu_buf.shape[1]
+    for b in range(rel.shape[0]):
+        if not active[b]:
+            continue
+        _noisy(rel[b], imu[b], z[b], sigma, m)
+        if prefill[b]:
+            for k in range(RING_LEN):
+                ring[b, k, :] = m
+            for k in range(win):
+                imu_buf[b, k, :] = m[10:16]
+            ring_pos[b] = 0
+            imu_pos[b] = 0
+            est[b, :] = m[0:10]
+        else:
+            ring_pos[b] = (ring_pos[b] + 1) % RING_LEN
+            ring[b, ring_pos[b], :] = m
+            if drop_u[b] >= dropout:
+                est[b, :] = ring[b, (ring_pos[b] - latency[b, 0]) % RING_LEN, 0:10]
+            imu_pos[b] = (imu_pos[b] + 1) % win
+            imu_buf[b, imu_pos[b], :] = ring[b, (ring_pos[b] - latency[b, 1]) % RING_LEN, 10:16]
+        imu_raw[b, :] = imu_buf[b, imu_pos[b], :]
+        for i in range(6):
+            acc = 0.0
+            for k in range(win):
+                acc += imu_buf[b, k, i]
+            imu_filt[b, i] = acc / win

@@ -1,0 +1,90 @@
+"""Simulation profiles (``ideal``, ``realistic``) and per-episode randomisation of the dynamics."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field, replace
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from coni_gym.config import from_dict, load_yaml
+from coni_gym.sensors import RING_LEN
+from coni_gym.sim.quadrotor import DRONE_PARAM_DIM, P_DRAG, P_TAU_RATE, P_TAU_THRUST, P_THRUST_GAIN
+
+PROFILE_NAMES = ("ideal", "realistic")
+RANDOMIZABLE = ("tau_rate", "tau_thrust", "thrust_gain", "drag_xy", "drag_z", "wind_speed",
+                "latency_est", "latency_imu")
+
+
+@dataclass(frozen=True)
+class SimProfile:
+    """Truth-simulator parameters; ``configs/sim/<name>.yaml`` holds the shipped ones."""
+
+    tau_rate: float = 0.0  # s, body-rate response time constant (0: at once)
+    tau_thrust: float = 0.0  # s, thrust response time constant
+    thrust_gain: float = 1.0  # actual / commanded thrust (mass and thrust-coefficient mismatch)
+    drag: tuple[float, float, float] = (0.0, 0.0, 0.0)  # 1/s, linear drag in body axes
+    wind_mean: tuple[float, float, float] = (0.0, 0.0, 0.0)  # m/s in W
+    gust_sigma: float = 0.0  # m/s, stationary std of the gust process per axis
+    gust_tau: float = 2.0  # s, gust correlation time
+    latency_est: int = 0  # control steps of delay of the relative estimate
+    latency_imu: int = 0  # control steps of delay of the IMU
+    dropout: float = 0.0  # probability that a relative estimate is lost (the last one is held)
+    randomize: dict[str, tuple[float, float]] = field(default_factory=dict)
+
+    def validate(self) -> None:
+        for name in ("tau_rate", "tau_thrust", "gust_sigma", "dropout"):
+            if getattr(self, name) < 0:
+                raise ValueError(f"sim profile: {name!r} must be >= 0")
+        if self.gust_tau <= 0 or self.thrust_gain <= 0:
+            raise ValueError("sim profile: 'gust_tau' and 'thrust_gain' must be > 0")
+        if not 0 <= self.dropout < 1:
+            raise ValueError("sim profile: 'dropout' must be in [0, 1)")
+        for name in ("latency_est", "latency_imu"):
+            if not 0 <= getattr(self, name) < RING_LEN:
+                raise ValueError(f"sim profile: {name!r} must be in [0, {RING_LEN - 1}] steps")
+        bad = sorted(set(self.randomize) - set(RANDOMIZABLE))
+        if bad:
+            raise ValueError(f"sim profile: cannot randomise {bad}; randomisable: {RANDOMIZABLE}")
+        for k, rng in self.randomize.items():
+            if len(rng) != 2 or rng[0] > rng[1]:
+                raise ValueError(f"sim profile: randomize.{k} must be [low, high], got {rng}")
+
+
+def make_sim_profile(sim_profile: str | dict[str, Any] | SimProfile | Path = "ideal") -> SimProfile:
+    """A profile by name (``ideal``, ``realistic``), a YAML path, a dict or a ``SimProfile``."""
+    if isinstance(sim_profile, SimProfile):
+        return sim_profile
+    if isinstance(sim_profile, dict):
+        return from_dict(SimProfile, sim_profile, where="sim_profile")
+    if isinstance(sim_profile, str) and sim_profile in PROFILE_NAMES:
+        return from_dict(SimProfile, load_yaml(f"sim/{sim_profile}.yaml"), where=sim_profile)
+    if isinstance(sim_profile, str | Path) and Path(sim_profile).suffix in (".yaml", ".yml"):
+        return from_dict(SimProfile, load_yaml(sim_profile), where=str(sim_profile))
+    raise ValueError(f"unknown sim_profile {sim_profile!r}; valid: {', '.join(PROFILE_NAMES)}, "
+                     "a path to a YAML file, or a dict of SimProfile fields")
+
+
+def draw_dynamics(profile: SimProfile, randomize: bool, rng: np.random.Generator,
+                  ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """One env's drone parameters (``DRONE_PARAM_DIM``,), latencies (2,) and mean wind (3,)."""
+    p = profile
+    if randomize and p.randomize:
+        r = p.randomize
+        u = lambda k, default: rng.uniform(*r[k]) if k in r else default  # noqa: E731
+        drag_xy = u("drag_xy", p.drag[0])
+        heading = rng.uniform(0, 2 * np.pi)
+        speed = u("wind_speed", float(np.hypot(*p.wind_mean[:2])))
+        p = replace(
+            p, tau_rate=u("tau_rate", p.tau_rate), tau_thrust=u("tau_thrust", p.tau_thrust),
+            thrust_gain=u("thrust_gain", p.thrust_gain),
+            drag=(drag_xy, drag_xy, u("drag_z", p.drag[2])),
+            wind_mean=(speed * np.cos(heading), speed * np.sin(heading), p.wind_mean[2]),
+            latency_est=int(round(u("latency_est", p.latency_est))),
+            latency_imu=int(round(u("latency_imu", p.latency_imu))),
+        )
+    prm = np.zeros(DRONE_PARAM_DIM)
+    prm[P_TAU_RATE], prm[P_TAU_THRUST], prm[P_THRUST_GAIN] = p.tau_rate, p.tau_thrust, p.thrust_gain
+    prm[P_DRAG:P_DRAG + 3] = p.drag
+    return prm, np.array([p.latency_est, p.latency_imu], dtype=np.int64), np.array(p.wind_mean)

@@ -1,0 +1,1 @@
+"""Visualisation: matplotlib frames for ``render_mode="rgb_array"``."""
