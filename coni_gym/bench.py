@@ -41,3 +41,73 @@ def bench_env(steps: int = 30000, seed: int = 0, task: str = "hover", repeats: i
 
 def print_progress(msg: str) -> None:
     print(msg, file=sys.stderr, flush=True)
+
+
+STRESS_BOUNDS = {"T_min": 5.0, "T_max": 12.0, "w_max": 0.5}
+
+
+def bench_mpc(stress: bool = False, seed: int = 0, episodes: int = 1, warmup_steps: int = 200,
+              compare: bool = False, **overrides: Any) -> dict[str, Any]:
+    """Closed-loop CoNi-MPC timing on HoverPoint (r, v, omega) = (1, 1, 0.5), paper noise, 15 s.
+
+    ``median_ms`` ... ``max_ms`` time the whole control step as the caller of ``act()`` sees it
+    (observation in, action out); ``solve_*`` the solver alone (linearisation + QP, timed in C).
+    ``stress`` tightens the bounds to ``5 <= T <= 12``, ``|w| <= 0.5`` so they are often active.
+    ``compare`` also runs the same episode with the pure-CasADi solver (``qrqp``), for a ratio
+    measured in one run.
+    """
+    from agents.coni_mpc import ConiMPC
+    from coni_gym.evaluation import make_env
+
+    env = make_env("hover", r=1.0, target="circle", target_kwargs={"v": 1.0, "omega": 0.5},
+                   noise="paper")
+    if stress:
+        overrides = {**STRESS_BOUNDS, **overrides}
+    t_build = time.perf_counter()
+    agent = ConiMPC.for_env(env, **overrides)
+    build_s = time.perf_counter() - t_build
+    obs, info = env.reset(seed=seed + 10_000)
+    agent.reset()
+    for _ in range(warmup_steps):
+        obs, _, te, tr, info = env.step(agent.act(obs, info))
+        if te or tr:
+            break
+    step_ms, solve_ms, active, errors, failures = [], [], [], [], 0
+    for ep in range(episodes):
+        obs, info = env.reset(seed=seed + ep)
+        agent.reset()
+        while True:
+            t0 = time.perf_counter()
+            action = agent.act(obs, info)
+            step_ms.append((time.perf_counter() - t0) * 1e3)
+            obs, _, te, tr, info = env.step(action)
+            if te or tr:
+                break
+        st = agent.episode_stats()
+        solve_ms.append(st["_solve_times_ms"])
+        active.append(st["active_bound_share"])
+        failures += st["mpc_failures"]
+        errors.append(env.unwrapped.episode_metrics(te)["mean_tracking_error_true"])
+    step = np.array(step_ms)
+    solve = np.concatenate(solve_ms)
+    cfg = agent.config
+    extra: dict[str, Any] = {}
+    if compare:
+        other = bench_mpc(stress=stress, seed=seed, episodes=episodes, warmup_steps=20,
+                          **{**overrides, "backend": "casadi"})
+        extra["compare"] = {"casadi_qrqp": {k: other[k] for k in (
+            "median_ms", "p99_ms", "solve_median_ms", "solve_p99_ms", "mpc_failures")}}
+        extra["compare"]["speedup_median"] = other["median_ms"] / float(np.median(step))
+    return extra | {
+        "median_ms": float(np.median(step)), "p90_ms": float(np.percentile(step, 90)),
+        "p99_ms": float(np.percentile(step, 99)), "max_ms": float(step.max()),
+        "solve_median_ms": float(np.median(solve)), "solve_p99_ms": float(np.percentile(solve, 99)),
+        "steps": int(step.size), "stress": stress,
+        "active_bound_share": float(np.mean(active)),
+        "mpc_failures": int(failures), "mean_tracking_error_true": float(np.mean(errors)),
+        "backend": agent.solver.backend, "build_s": build_s,
+        "compiled_now": bool(getattr(agent.solver, "compiled_now", False)),
+        "bounds": {"T_min": cfg.T_min, "T_max": cfg.T_max, "w_max": cfg.w_max},
+        "paper_onboard_ms": 4.58,
+        "setup": "HoverPoint r=1, circle v=1 omega=0.5, paper noise, 15 s at 100 Hz",
+    }

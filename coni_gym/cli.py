@@ -54,6 +54,15 @@ def build_parser() -> argparse.ArgumentParser:
     be.add_argument("--steps", type=_positive_int, default=30000)
     be.add_argument("--repeats", type=_positive_int, default=3)
     be.add_argument("--json", action="store_true")
+    bm = bsub.add_parser("mpc", help="CoNi-MPC closed-loop step and solve times")
+    bm.add_argument("--stress", action="store_true",
+                    help="tight bounds 5 <= T <= 12, |w| <= 0.5 (often active)")
+    bm.add_argument("--episodes", type=_positive_int, default=1)
+    bm.add_argument("--seed", type=int, default=0)
+    bm.add_argument("--backend", choices=["auto", "compiled", "casadi"], default="auto")
+    bm.add_argument("--compare", action="store_true",
+                    help="also time the pure-CasADi solver on the same episode")
+    bm.add_argument("--json", action="store_true")
     return p
 
 
@@ -120,6 +129,23 @@ def main(argv: list[str] | None = None) -> int:
                 if not as_json:
                     print(f"single env: {res['single_steps_per_s']:,.0f} steps/s "
                           f"({res['actions']}, paper noise)")
+            elif args.command == "bench" and args.what == "mpc":
+                from coni_gym.bench import bench_mpc
+
+                res = bench_mpc(stress=args.stress, episodes=args.episodes, seed=args.seed,
+                                backend=args.backend, compare=args.compare)
+                if not as_json:
+                    print(f"CoNi-MPC ({res['backend']}, {'stress' if args.stress else 'nominal'}"
+                          f" bounds): act() median {res['median_ms']:.3f} ms, p90 "
+                          f"{res['p90_ms']:.3f}, p99 {res['p99_ms']:.3f}, max {res['max_ms']:.3f};"
+                          f" solver median {res['solve_median_ms']:.3f} ms, p99 "
+                          f"{res['solve_p99_ms']:.3f}; bounds active in "
+                          f"{100 * res['active_bound_share']:.0f} % of steps; paper: 4.58 ms")
+                    if "compare" in res:
+                        c = res["compare"]["casadi_qrqp"]
+                        print(f"pure CasADi (qrqp), same episode: median {c['median_ms']:.3f} ms,"
+                              f" p99 {c['p99_ms']:.3f} ms ({res['compare']['speedup_median']:.1f}x"
+                              " slower)")
             if as_json:
                 out.write(json.dumps(res) + "\n")
                 out.flush()

@@ -101,10 +101,12 @@ def evaluate(
         "wall_time_s": wall,
         "steps_per_s": sum(e["steps"] for e in results) / wall,
     }
-    if "_solve_times_ms" in results[0]:
-        solve = np.concatenate([e.pop("_solve_times_ms") for e in results])
-        out["solve_time_ms"] = {"median": float(np.median(solve)),
-                                "p99": float(np.percentile(solve, 99))}
+    # agents that time themselves (CoNi-MPC) leave per-step arrays under "_..." keys
+    for key, name in (("_solve_times_ms", "solve_time_ms"), ("_step_times_ms", "step_time_ms")):
+        if key in results[0]:
+            times = np.concatenate([e.pop(key) for e in results])
+            out[name] = {"median": float(np.median(times)), "p90": float(np.percentile(times, 90)),
+                         "p99": float(np.percentile(times, 99)), "max": float(times.max())}
     out["config"] = {
         "task": task, "agent": agent if isinstance(agent, str) else type(agent).__name__,
         "target": base.core.target.name, "target_kwargs": dict(base.core.target.kwargs),

@@ -53,3 +53,21 @@ def test_bench_env_json():
     assert p.returncode == 0, p.stderr
     res = json.loads(p.stdout)
     assert res["single_steps_per_s"] > 0 and res["steps"] == 2000
+
+
+@pytest.mark.slow
+def test_bench_mpc_json():
+    p = _run("bench", "mpc", "--json")
+    assert p.returncode == 0, p.stderr
+    res = json.loads(p.stdout)
+    for k in ("median_ms", "p90_ms", "p99_ms", "max_ms", "solve_median_ms", "solve_p99_ms"):
+        assert res[k] > 0
+    assert res["steps"] == 1500 and res["mpc_failures"] == 0
+    assert res["median_ms"] <= res["p99_ms"] <= res["max_ms"]
+
+
+def test_eval_coni_mpc_json_has_solve_times():
+    p = _run("eval", "--agent", "coni-mpc", "--max-episode-steps", "100", "--json")
+    assert p.returncode == 0, p.stderr
+    res = json.loads(p.stdout)
+    assert set(res["solve_time_ms"]) >= {"median", "p99"}
