@@ -14,14 +14,18 @@ try:
 except PackageNotFoundError:  # running from a source tree that is not installed
     __version__ = "0.0.0+unknown"
 
-ENV_IDS = {"hover": "coni_gym/HoverPoint-v0"}
+ENV_IDS = {"hover": "coni_gym/HoverPoint-v0", "landing": "coni_gym/Landing-v0",
+           "orbit": "coni_gym/Orbit-v0", "rings": "coni_gym/RingCrossing-v0"}
+# registered episode lengths (steps of 10 ms) for the default parameters: 15 s; the plan plus
+# 2 s for landing (r = 4) and rings; two laps of the orbit (tests check them against the tasks)
+MAX_EPISODE_STEPS = {"hover": 1500, "landing": 1240, "orbit": 1600, "rings": 1386}
+_ENTRY = {"hover": "hover:HoverPointEnv", "landing": "landing:LandingEnv",
+          "orbit": "orbit:OrbitEnv", "rings": "rings:RingCrossingEnv"}
 
-if "coni_gym/HoverPoint-v0" not in gym.registry:
-    gym.register(
-        id="coni_gym/HoverPoint-v0",
-        entry_point="coni_gym.envs.hover:HoverPointEnv",
-        max_episode_steps=1500,
-    )
+for _task, _id in ENV_IDS.items():
+    if _id not in gym.registry:
+        gym.register(id=_id, entry_point=f"coni_gym.envs.{_ENTRY[_task]}",
+                     max_episode_steps=MAX_EPISODE_STEPS[_task])
 
 
 def evaluate(*args, **kwargs):  # noqa: ANN002, ANN003 - documented in coni_gym.evaluation
@@ -31,4 +35,4 @@ def evaluate(*args, **kwargs):  # noqa: ANN002, ANN003 - documented in coni_gym.
     return _evaluate(*args, **kwargs)
 
 
-__all__ = ["ENV_IDS", "evaluate", "__version__"]
+__all__ = ["ENV_IDS", "MAX_EPISODE_STEPS", "evaluate", "__version__"]

@@ -15,6 +15,7 @@ from coni_gym.envs.core import (
     M_R_ALIVE,
     M_R_CRASH,
     M_R_EFFORT,
+    M_R_TASK,
     M_R_TRACK,
     M_R_VEL,
     M_REWARD,
@@ -122,7 +123,13 @@ class ConiEnv(gym.Env):
         return self._max_steps_arg or self.default_max_steps()
 
     def default_max_steps(self) -> int:
-        return DEFAULT_MAX_STEPS
+        """1500 steps (15 s); tasks with a plan: its duration plus 2 s."""
+        dur = self.task.duration(0)
+        if dur is None:
+            return DEFAULT_MAX_STEPS
+        return int(math.ceil(round((dur + self.plan_margin_s) / self.dt, 6)))
+
+    plan_margin_s = 2.0
 
     # -- episode summary ---------------------------------------------------------------------
     def episode_metrics(self, terminated: bool) -> dict[str, Any]:
@@ -131,7 +138,8 @@ class ConiEnv(gym.Env):
         n = max(ep["steps"], 1)
         mean_err = ep["sum_err"] / n
         reason = TERM_REASONS[int(self.core.metrics[0, M_TERM])] if terminated else ""
-        failed = bool(terminated or mean_err > FAILURE_THRESHOLD)
+        # a touchdown ends a landing early without failing it
+        failed = bool((terminated and reason != "touchdown") or mean_err > FAILURE_THRESHOLD)
         out = {
             "steps": int(ep["steps"]),
             "duration_s": float(ep["steps"] * self.dt),
@@ -143,8 +151,13 @@ class ConiEnv(gym.Env):
             "termination_reason": reason,
             "failed": failed,
         }
-        out["success"] = self.task_success(out)
+        out.update(self.task_metrics(out))
+        out["success"] = bool(self.task_success(out))
         return out
+
+    def task_metrics(self, metrics: dict[str, Any]) -> dict[str, Any]:
+        """Task-specific episode metrics (touchdown speed, rings passed, ...)."""
+        return {}
 
     def success_so_far(self) -> bool:
         ep = self._ep
@@ -175,6 +188,7 @@ class ConiEnv(gym.Env):
             "reward_velocity": float(m[M_R_VEL]),
             "reward_effort": float(m[M_R_EFFORT]),
             "reward_crash": float(m[M_R_CRASH]),
+            "reward_task": float(m[M_R_TASK]),
             "world": {
                 "drone": {"pos": d[0:3], "vel": d[3:6], "quat": d[6:10], "body_rate": d[10:13],
                           "thrust": float(d[13])},
@@ -184,7 +198,11 @@ class ConiEnv(gym.Env):
         }
         if m[M_TERM] != TERM_NONE:
             info["termination_reason"] = TERM_REASONS[int(m[M_TERM])]
+        self.task_info(info)
         return info
+
+    def task_info(self, info: dict[str, Any]) -> None:
+        """Add task-specific per-step entries to ``info``."""
 
     # -- rendering -----------------------------------------------------------------------------
     def render(self) -> np.ndarray | None:

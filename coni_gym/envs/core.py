@@ -55,11 +55,11 @@ OBS_DIM = 26
 
 #: per-env step metrics computed by the kernel
 (M_ERR_EST, M_ERR_TRUE, M_R_ALIVE, M_R_TRACK, M_R_VEL, M_R_EFFORT, M_R_CRASH, M_REWARD, M_TERM,
- M_EFFORT) = range(10)
-N_METRICS = 10
-REWARD_TERMS = ("alive", "tracking", "velocity", "effort", "crash")
-TERM_NONE, TERM_GROUND, TERM_TARGET, TERM_BOUNDS, TERM_NONFINITE = range(5)
-TERM_REASONS = ("", "ground", "target", "out_of_bounds", "non_finite")
+ M_EFFORT, M_R_TASK) = range(11)
+N_METRICS = 11
+REWARD_TERMS = ("alive", "tracking", "velocity", "effort", "crash", "task")
+TERM_NONE, TERM_GROUND, TERM_TARGET, TERM_BOUNDS, TERM_NONFINITE, TERM_TOUCHDOWN, TERM_RING = range(7)
+TERM_REASONS = ("", "ground", "target", "out_of_bounds", "non_finite", "touchdown", "ring")
 
 
 @dataclass(frozen=True)
@@ -112,6 +112,24 @@ def actions_to_commands(action, lim, cmd):
 
 
 @njit(cache=True)
+def target_contact(px, py, pz):
+    """Contact of the drone at relative position p with the target body: TERM_NONE, TERM_TARGET
+    (a collision) or TERM_TOUCHDOWN (skids on the top face within the landing pad)."""
+    hx, hy = 0.5 * geo.TARGET_SIZE[0], 0.5 * geo.TARGET_SIZE[1]
+    if abs(px) <= hx and abs(py) <= hy and pz >= -0.5 * geo.TARGET_SIZE[2]:
+        # over the body: the skids touch the top face first
+        if pz - geo.SKID_OFFSET <= 0.0:
+            pad = 0.5 * geo.PAD_SIZE[0] - geo.SKID_HALF_SPAN
+            if abs(px) <= pad and abs(py) <= pad and pz >= -geo.SKID_OFFSET:
+                return TERM_TOUCHDOWN
+            return TERM_TARGET
+        return TERM_NONE
+    if _box_distance(px, py, pz) < geo.DRONE_RADIUS:
+        return TERM_TARGET
+    return TERM_NONE
+
+
+@njit(cache=True)
 def _box_distance(px, py, pz):
     hx, hy, hz = 0.5 * geo.TARGET_SIZE[0], 0.5 * geo.TARGET_SIZE[1], 0.5 * geo.TARGET_SIZE[2]
     dx = max(abs(px) - hx, 0.0)
@@ -147,8 +165,8 @@ def score(rel, est, ref, imu_filt, drone, action, hover_action, cmd, g, w, activ
             term = TERM_NONFINITE
         elif drone[b, 2] <= geo.SKID_OFFSET:
             term = TERM_GROUND
-        elif _box_distance(rel[b, 0], rel[b, 1], rel[b, 2]) < geo.DRONE_RADIUS:
-            term = TERM_TARGET
+        elif target_contact(rel[b, 0], rel[b, 1], rel[b, 2]) != TERM_NONE:
+            term = target_contact(rel[b, 0], rel[b, 1], rel[b, 2])
         elif rel[b, 0] ** 2 + rel[b, 1] ** 2 + rel[b, 2] ** 2 > geo.BUBBLE_RADIUS ** 2:
             term = TERM_BOUNDS
         m[M_ERR_EST], m[M_ERR_TRUE] = e_est, e_true
@@ -156,7 +174,8 @@ def score(rel, est, ref, imu_filt, drone, action, hover_action, cmd, g, w, activ
         m[M_R_TRACK] = -w[1] * e_true
         m[M_R_VEL] = -w[2] * e_vel
         m[M_R_EFFORT] = -w[3] * effort
-        m[M_R_CRASH] = -w[4] if term != TERM_NONE else 0.0
+        m[M_R_CRASH] = -w[4] if term != TERM_NONE and term != TERM_TOUCHDOWN else 0.0
+        m[M_R_TASK] = 0.0  # task events (rings passed, a good touchdown) add to it
         m[M_REWARD] = m[M_R_ALIVE] + m[M_R_TRACK] + m[M_R_VEL] + m[M_R_EFFORT] + m[M_R_CRASH]
         m[M_TERM] = term
         # control effort in physical units: |u - [g, 0, 0, 0]|^2
@@ -330,6 +349,8 @@ class SimCore:
               self.est, self.imu_raw, self.imu_filt, mask, mask)
         score(self.rel, self.est, self.ref, self.imu_filt, self.drone, self.action,
               self.hover_action, self.cmd, self.g, self._w, mask, self.metrics, self.obs)
+        if self.task.has_events:
+            self.task.events(self, mask)
 
     # -- step ----------------------------------------------------------------------------------
     def step(self, action: np.ndarray, noise_rng: np.random.Generator) -> None:
@@ -352,10 +373,12 @@ class SimCore:
               self.sim_profile.dropout, self._ring, self._ring_pos, self._imu_buf, self._imu_pos,
               self.est, self.imu_raw, self.imu_filt, self._all, self._mode_step)
         if not self.task.static_reference:
-            self.ref[:] = self.task.reference_now(self.t)
+            self.task.reference_now(self.t, self.ref)
         score(self.rel, self.est, self.ref, self.imu_filt, self.drone, self.action,
               self.hover_action, self.cmd, self.g, self._w, self._all, self.metrics,
               self.obs)
+        if self.task.has_events:
+            self.task.events(self, self._all)
 
     def _draw_noise(self, rng: np.random.Generator) -> None:
         if self._noise_on:

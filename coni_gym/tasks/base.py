@@ -17,6 +17,8 @@ class Task:
     name: str = "task"
     #: True when the reference does not change with time (the core then skips re-evaluating it)
     static_reference: bool = False
+    #: True when the task adds its own events (rings passed, ...) after each step
+    has_events: bool = False
 
     def __init__(self, num_envs: int, g: float) -> None:
         self.num_envs = num_envs
@@ -32,9 +34,13 @@ class Task:
         u[:, 0] = self.g
         return u
 
-    def reference_now(self, t: np.ndarray) -> np.ndarray:
-        """Batched current reference ``(num_envs, 10)`` at the per-env times ``t``."""
-        return np.stack([self.reference(np.array([t[b]]), b)[0] for b in range(self.num_envs)])
+    def reference_now(self, t: np.ndarray, out: np.ndarray) -> None:
+        """Write the current reference of every env, ``out (num_envs, 10)``, at times ``t``."""
+        for b in range(self.num_envs):
+            out[b] = self.reference(np.array([t[b]]), b)[0]
+
+    def events(self, core, active: np.ndarray) -> None:  # noqa: ANN001 - SimCore
+        """Task events after a step (may set terminations and reward terms); none here."""
 
     def ref_window(self, t: float, n: int = 20, dt: float = 0.1, env: int = 0,
                    ) -> tuple[np.ndarray, np.ndarray]:

@@ -1,0 +1,120 @@
+"""RingCrossing: a figure-8 through four rings fixed to the four sides of the target (Fig. 11).
+
+Rings (DESIGN.md geometry): 0.40 m inner diameter (twice the drone's width), rim tube radius
+0.02 m, centres at ``(d, 0, h)``, ``(0, d, h)``, ``(0, -d, h)``, ``(-d, 0, h)`` in N (front,
+left, right, back). The plan starts and ends at rest at ``(0, 0, h)`` above the target's centre
+and visits front, left, centre, right, back, centre: two loops of opposite sense, crossing over
+the centre. Each ring faces along the plan's direction where it passes, so passing means
+crossing the ring's plane inside the rim in that direction. The drone is a sphere of radius
+0.12 m, the rim a torus: touching it ends the episode.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+from numba import njit
+
+from coni_gym import geometry as geo
+from coni_gym.tasks.fixed_plan import PLAN_PPOLY, FixedPlanTask
+from coni_gym.trajectory import MinJerkTrajectory, durations_by_distance
+
+RING_NAMES = ("front", "left", "right", "back")  # in the order the plan passes them
+RIM_RADIUS = 0.5 * geo.RING_INNER_DIAMETER + geo.RING_TUBE_RADIUS  # radius of the tube's core
+
+
+def ring_plan(d: float = 1.0, h: float = 0.8, max_vel: float = 1.0, max_acc: float = 1.5,
+              ) -> tuple[MinJerkTrajectory, np.ndarray, np.ndarray]:
+    """The figure-8 plan, ring centres (4, 3) and ring normals (4, 3)."""
+    c = np.array([0.0, 0.0, h])
+    front, left, right, back = (np.array([d, 0, h]), np.array([0, d, h]),
+                                np.array([0, -d, h]), np.array([-d, 0, h]))
+    wps = np.array([c, front, left, c, right, back, c])
+    traj = MinJerkTrajectory(wps, durations_by_distance(wps, 0.5)).scaled(max_vel, max_acc)
+    centres = np.array([front, left, right, back])
+    t_pass = traj.breaks[[1, 2, 4, 5]]
+    vel = traj.sample(t_pass)["vel"]
+    normals = vel / np.linalg.norm(vel, axis=1, keepdims=True)
+    return traj, centres, normals
+
+
+@njit(cache=True)
+def ring_events(rel, centres, normals, prev_side, next_ring, passed, collided, active):
+    """Update passes (in order) and rim contacts of every active env from its position."""
+    for b in range(rel.shape[0]):
+        if not active[b]:
+            continue
+        for j in range(centres.shape[1]):
+            dx = rel[b, 0] - centres[b, j, 0]
+            dy = rel[b, 1] - centres[b, j, 1]
+            dz = rel[b, 2] - centres[b, j, 2]
+            s = dx * normals[b, j, 0] + dy * normals[b, j, 1] + dz * normals[b, j, 2]
+            qx, qy, qz = dx - s * normals[b, j, 0], dy - s * normals[b, j, 1], dz - s * normals[b, j, 2]
+            rho = math.sqrt(qx * qx + qy * qy + qz * qz)
+            to_core = math.sqrt(s * s + (rho - RIM_RADIUS) ** 2)
+            if to_core < geo.RING_TUBE_RADIUS + geo.DRONE_RADIUS:
+                collided[b] = True
+            if prev_side[b, j] < 0.0 <= s and rho < RIM_RADIUS and j == next_ring[b]:
+                passed[b] += 1
+                next_ring[b] += 1
+            prev_side[b, j] = s
+
+
+class RingTask(FixedPlanTask):
+    """Fly the figure-8 through the four rings in order without touching a rim."""
+
+    name = "rings"
+    has_events = True
+
+    def __init__(self, num_envs: int, g: float, ring_distance: float = 1.0,
+                 ring_height: float = 0.8, max_vel: float = 1.0, max_acc: float = 1.5,
+                 pass_bonus: float = 5.0) -> None:
+        if not np.isfinite(ring_distance) or ring_distance < 0.72:
+            raise ValueError("RingCrossing: 'ring_distance' must be >= 0.72 m (the start is "
+                             f"0.5 m from every rim), got {ring_distance!r}")
+        if not np.isfinite(ring_height) or ring_height < 0.4:
+            raise ValueError(f"RingCrossing: 'ring_height' must be >= 0.4 m, got {ring_height!r}")
+        traj, centres, normals = ring_plan(ring_distance, ring_height, max_vel, max_acc)
+        super().__init__(num_envs, g, PLAN_PPOLY, n_pieces=traj.coeffs.shape[0])
+        for b in range(num_envs):
+            self.set_plan(b, traj)
+        self.centres = np.tile(centres, (num_envs, 1, 1))
+        self.normals = np.tile(normals, (num_envs, 1, 1))
+        self.prev_side = np.zeros((num_envs, 4))
+        self.next_ring = np.zeros(num_envs, dtype=np.int64)
+        self.passed = np.zeros(num_envs, dtype=np.int64)
+        self.collided = np.zeros(num_envs, dtype=np.bool_)
+        self.pass_bonus = pass_bonus
+
+    def duration(self, env: int = 0) -> float:
+        return float(self.breaks[env, -1])
+
+    def reset_env(self, env: int, rng: np.random.Generator) -> None:
+        self.next_ring[env] = 0
+        self.passed[env] = 0
+        self.collided[env] = False
+        p0 = self.reference(np.zeros(1), env)[0, 0:3]
+        self.prev_side[env] = np.einsum("jk,jk->j", p0 - self.centres[env], self.normals[env])
+
+    def events(self, core, active: np.ndarray) -> None:  # noqa: ANN001
+        from coni_gym.envs.core import (
+            M_R_CRASH,
+            M_R_TASK,
+            M_REWARD,
+            M_TERM,
+            TERM_NONE,
+            TERM_RING,
+        )
+
+        before = self.passed.copy()
+        ring_events(core.rel, self.centres, self.normals, self.prev_side, self.next_ring,
+                    self.passed, self.collided, active)
+        gained = (self.passed - before) * active
+        hit = active & self.collided & (core.metrics[:, M_TERM] == TERM_NONE)
+        if gained.any() or hit.any():
+            m = core.metrics
+            m[:, M_R_TASK] += self.pass_bonus * gained
+            m[hit, M_TERM] = TERM_RING
+            m[hit, M_R_CRASH] = -core.reward_weights.crash
+            m[:, M_REWARD] += self.pass_bonus * gained - core.reward_weights.crash * hit

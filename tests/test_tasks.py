@@ -1,0 +1,132 @@
+"""Fixed-plan tasks: Landing, Orbit, RingCrossing (API, geometry, events, closed loop)."""
+
+import gymnasium as gym
+import numpy as np
+import pytest
+from gymnasium.utils.env_checker import check_env
+
+import coni_gym
+from agents import ConiMPC
+from coni_gym.envs.core import TERM_NONE, TERM_TARGET, TERM_TOUCHDOWN, target_contact
+from coni_gym.evaluation import make_env, run_episode
+from coni_gym.tasks.landing import landing_trajectory
+from coni_gym.tasks.rings import RIM_RADIUS, ring_events, ring_plan
+
+TASKS = ("hover", "landing", "orbit", "rings")
+
+
+@pytest.mark.parametrize("task", TASKS)
+def test_check_env_and_info(task):
+    env = make_env(task)
+    check_env(env.unwrapped, skip_render_check=True)
+    _, info = env.reset(seed=0)
+    for key in ("t", "tracking_error", "tracking_error_true", "rel_state", "rel_state_est",
+                "imu", "ref", "world", "reward_task"):
+        assert key in info
+    np.testing.assert_allclose(info["rel_state"][0:3], info["ref"][0:3], atol=1e-12)
+
+
+def test_registered_lengths_match_the_tasks():
+    lengths = coni_gym.MAX_EPISODE_STEPS
+    for task in TASKS:
+        env = make_env(task)
+        assert env.spec.max_episode_steps == lengths[task]
+        assert env.unwrapped.max_episode_steps == lengths[task]
+    assert lengths["landing"] == int(np.ceil(round((landing_trajectory(4.0).duration + 2) /
+                                                   0.01, 6)))
+
+
+@pytest.mark.parametrize("task", ("landing", "orbit", "rings"))
+def test_ref_window_sampled_exactly_at_t_plus_k_dt(task):
+    base = make_env(task).unwrapped
+    x, u = base.task.ref_window(0.123, n=20, dt=0.1)
+    assert x.shape == (21, 10) and u.shape == (20, 4)
+    for k in (0, 7, 20):
+        np.testing.assert_array_equal(x[k], base.task.reference(np.array([0.123 + 0.1 * k]))[0])
+    assert not np.allclose(x[0], x[1])
+
+
+def test_contact_geometry():
+    assert target_contact(0.0, 0.0, 0.03) == TERM_TOUCHDOWN  # skids on the pad
+    assert target_contact(0.25, 0.0, 0.03) == TERM_TARGET  # on the body, off the pad
+    assert target_contact(0.0, 0.0, 0.2) == TERM_NONE
+    assert target_contact(-0.35, 0.0, -0.1) == TERM_TARGET  # the body's side
+    assert target_contact(-0.5, 0.0, -0.1) == TERM_NONE
+
+
+def test_ring_events_pass_in_order_and_rim_contact():
+    traj, centres, normals = ring_plan()
+    c, n = centres[None], normals[None]
+    prev = np.full((1, 4), -0.5)
+    nxt, passed = np.zeros(1, np.int64), np.zeros(1, np.int64)
+    hit = np.zeros(1, np.bool_)
+    act = np.ones(1, np.bool_)
+    rel = np.zeros((1, 10))
+    # out of order: crossing ring 1 first does not count
+    rel[0, 0:3] = centres[1] + 0.01 * normals[1]
+    ring_events(rel, c, n, prev, nxt, passed, hit, act)
+    assert passed[0] == 0 and not hit[0]
+    for j in range(4):
+        prev[0, j] = -0.5
+        rel[0, 0:3] = centres[j] + 0.01 * normals[j]
+        ring_events(rel, c, n, prev, nxt, passed, hit, act)
+    assert passed[0] == 4 and not hit[0]
+    # through the rim
+    side = np.cross(normals[0], [0, 0, 1.0])
+    rel[0, 0:3] = centres[0] + RIM_RADIUS * side
+    ring_events(rel, c, n, prev, nxt, passed, hit, act)
+    assert hit[0]
+
+
+def test_landing_plan_ends_on_the_pad_moving_down():
+    tr = landing_trajectory(4.0)
+    end = tr.sample(tr.duration - 1e-9)
+    np.testing.assert_allclose(end["pos"], [0, 0, 0.04], atol=1e-9)
+    np.testing.assert_allclose(end["vel"], [0, 0, -0.2], atol=1e-6)
+    v, a = tr.peak()
+    assert v <= 1.0 + 1e-9 and a <= 1.0 + 1e-9
+
+
+@pytest.mark.parametrize("agent", ["cascaded", "coni-mpc"])
+@pytest.mark.parametrize("task", ("landing", "orbit", "rings"))
+def test_eval_works_for_every_agent(task, agent):
+    res = coni_gym.evaluate(task=task, agent=agent, episodes=1,
+                            env_kwargs={"max_episode_steps": 120})
+    ep = res["episodes"][0]
+    assert ep["steps"] == 120 and not ep["terminated"]
+    if agent == "coni-mpc":
+        assert res["failure_rate"] == 0.0
+
+
+@pytest.mark.slow
+def test_coni_mpc_lands_in_the_paper_configuration():
+    env = make_env("landing", r=4.0, target_kwargs={"v": 1.0, "omega": 0.31})
+    m = run_episode(env, ConiMPC.for_env(env), seed=0)
+    assert m["success"] and m["touchdown"] and m["termination_reason"] == "touchdown"
+    assert m["touchdown_speed"] <= 0.5 and m["touchdown_offset"] < 0.1
+    assert m["mean_tracking_error"] < 0.15
+
+
+@pytest.mark.slow
+def test_coni_mpc_passes_four_rings_on_a_stationary_target():
+    env = make_env("rings", target="stationary")
+    m = run_episode(env, ConiMPC.for_env(env), seed=0)
+    assert m["rings_passed"] == 4 and not m["ring_collision"] and m["success"]
+
+
+@pytest.mark.slow
+def test_orbit_on_a_random_target():
+    env = make_env("orbit", target="random", target_kwargs={"v": 1.0, "omega": 0.5})
+    m = run_episode(env, ConiMPC.for_env(env), seed=0)
+    assert m["success"] and m["steps"] == 1600 and m["mean_tracking_error_true"] < 0.1
+
+
+def test_landing_crash_off_the_pad_is_a_failure():
+    env = gym.make("coni_gym/Landing-v0", target="stationary", noise="none")
+    env.reset(seed=0)
+    for _ in range(2000):  # fall straight down from (-4, 0, 2): the ground, not the pad
+        _, _, te, tr, info = env.step(np.array([-1.0, 0, 0, 0]))
+        if te or tr:
+            break
+    m = env.unwrapped.episode_metrics(te)
+    assert te and m["termination_reason"] == "ground" and not m["success"] and m["failed"]
