@@ -111,3 +111,49 @@ def bench_mpc(stress: bool = False, seed: int = 0, episodes: int = 1, warmup_ste
         "paper_onboard_ms": 4.58,
         "setup": "HoverPoint r=1, circle v=1 omega=0.5, paper noise, 15 s at 100 Hz",
     }
+
+
+def bench_record(task: str = "hover", repeats: int = 3, seed: int = 0) -> dict[str, Any]:
+    """Wall time of a CoNi-MPC episode with and without a rerun recording (best of
+    ``repeats`` each, interleaved), the recording's size, and the overhead ratio. The one-off
+    import of rerun happens before timing; closing (sending the columns, writing the file) is
+    timed."""
+    import tempfile
+    from pathlib import Path
+
+    import rerun  # noqa: F401  (the one-off import is not what is measured)
+
+    from agents.coni_mpc import ConiMPC
+    from coni_gym.evaluation import make_env
+    from coni_gym.viz.recorder import EpisodeRecorder
+
+    env = make_env(task, noise="paper")
+    agent = ConiMPC.for_env(env)
+    tmp = Path(tempfile.mkdtemp(prefix="coni-gym-bench-"))
+
+    def episode(path: Path | None) -> float:
+        rec = EpisodeRecorder(path) if path is not None else None  # stream set-up: not timed
+        t0 = time.perf_counter()
+        obs, info = env.reset(seed=seed)
+        agent.reset()
+        if rec:
+            rec.record(env, info, agent)
+        while True:
+            obs, _, te, tr, info = env.step(agent.act(obs, info))
+            if rec:
+                rec.record(env, info, agent)
+            if te or tr:
+                break
+        if rec:
+            rec.close()
+        return time.perf_counter() - t0
+
+    episode(tmp / "warmup.rrd")
+    plain, recorded = [], []
+    for i in range(repeats):
+        plain.append(episode(None))
+        recorded.append(episode(tmp / f"r{i}.rrd"))
+    size = (tmp / "r0.rrd").stat().st_size
+    return {"task": task, "episode_s": min(plain), "episode_recorded_s": min(recorded),
+            "overhead": min(recorded) / min(plain) - 1.0, "recording_mb": size / 1e6,
+            "steps": int(env.unwrapped.core.steps[0])}

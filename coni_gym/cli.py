@@ -46,7 +46,17 @@ def build_parser() -> argparse.ArgumentParser:
     e.add_argument("--noise", default="paper", choices=["paper", "none"])
     e.add_argument("--sim-profile", default="ideal", choices=["ideal", "realistic"])
     e.add_argument("--max-episode-steps", type=_positive_int, default=None)
+    e.add_argument("--record", metavar="OUT.rrd", default=None,
+                   help="write a rerun recording of each episode (OUT.rrd, OUT-ep1.rrd, ...)")
+    e.add_argument("--plot", metavar="OUT.png", default=None,
+                   help="draw each episode's tracking error over time")
     e.add_argument("--json", action="store_true", help="one JSON object on stdout")
+
+    v = sub.add_parser("view", help="open a recording in the rerun viewer, or draw it to a PNG")
+    v.add_argument("recording", help="a .rrd file written by --record or render_mode='rerun'")
+    v.add_argument("--png", metavar="OUT.png", default=None,
+                   help="no viewer: draw both views from the recording's data into a PNG")
+    v.add_argument("--step", type=int, default=None, help="with --png: the step to draw")
 
     b = sub.add_parser("bench", help="benchmarks (throughput)")
     bsub = b.add_subparsers(dest="what", required=True)
@@ -54,6 +64,10 @@ def build_parser() -> argparse.ArgumentParser:
     be.add_argument("--steps", type=_positive_int, default=30000)
     be.add_argument("--repeats", type=_positive_int, default=3)
     be.add_argument("--json", action="store_true")
+    br = bsub.add_parser("record", help="cost of a rerun recording on a CoNi-MPC episode")
+    br.add_argument("--task", default="hover", choices=TASK_NAMES)
+    br.add_argument("--repeats", type=_positive_int, default=3)
+    br.add_argument("--json", action="store_true")
     bm = bsub.add_parser("mpc", help="CoNi-MPC closed-loop step and solve times")
     bm.add_argument("--stress", action="store_true",
                     help="tight bounds 5 <= T <= 12, |w| <= 0.5 (often active)")
@@ -105,6 +119,30 @@ def _print_summary(res: dict[str, Any]) -> None:
         print(f"solve time median {s['median']:.3f} ms, p99 {s['p99']:.3f} ms")
 
 
+def _view(args: argparse.Namespace) -> int:
+    import shutil
+    import subprocess
+    from pathlib import Path
+
+    path = Path(args.recording)
+    if not path.is_file():
+        print(f"coni-gym: error: no such recording: {path}", file=sys.stderr)
+        return 2
+    if args.png:
+        from coni_gym.viz.plots import render_views
+
+        print(f"wrote {render_views(path, args.png, args.step)}")
+        return 0
+    if not (os.environ.get("DISPLAY") or os.environ.get("WAYLAND_DISPLAY")):
+        print("coni-gym: no display here (DISPLAY / WAYLAND_DISPLAY unset), so the rerun viewer "
+              f"cannot open. Copy {path} to a machine with a screen and run `rerun {path}`, or "
+              f"draw both views into a picture: coni-gym view {path} --png views.png",
+              file=sys.stderr)
+        return 1
+    viewer = shutil.which("rerun") or str(Path(sys.executable).with_name("rerun"))
+    return subprocess.call([viewer, str(path)])
+
+
 def main(argv: list[str] | None = None) -> int:
     args = build_parser().parse_args(argv)
     as_json = getattr(args, "json", False)
@@ -119,9 +157,15 @@ def main(argv: list[str] | None = None) -> int:
                 res = evaluate(task=args.task, agent=args.agent, target=args.target, r=args.r,
                                v=args.v, omega=args.omega, episodes=args.episodes,
                                seed=args.seed, noise=args.noise, sim_profile=args.sim_profile,
-                               env_kwargs=env_kwargs)
+                               env_kwargs=env_kwargs, record=args.record, plot=args.plot)
                 if not as_json:
                     _print_summary(res)
+                    for f in res.get("recordings", []):
+                        print(f"recording: {f}  (open with: coni-gym view {f})")
+                    for f in res.get("plots", []):
+                        print(f"plot: {f}")
+            elif args.command == "view":
+                return _view(args)
             elif args.command == "bench" and args.what == "env":
                 from coni_gym.bench import bench_env
 
@@ -129,6 +173,14 @@ def main(argv: list[str] | None = None) -> int:
                 if not as_json:
                     print(f"single env: {res['single_steps_per_s']:,.0f} steps/s "
                           f"({res['actions']}, paper noise)")
+            elif args.command == "bench" and args.what == "record":
+                from coni_gym.bench import bench_record
+
+                res = bench_record(task=args.task, repeats=args.repeats)
+                if not as_json:
+                    print(f"{res['task']}: episode {res['episode_s']:.3f} s, recorded "
+                          f"{res['episode_recorded_s']:.3f} s (+{100 * res['overhead']:.0f} %), "
+                          f"recording {res['recording_mb']:.2f} MB for {res['steps']} steps")
             elif args.command == "bench" and args.what == "mpc":
                 from coni_gym.bench import bench_mpc
 

@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import sys
 import time
+from pathlib import Path
 from typing import Any
 
 import gymnasium as gym
@@ -58,6 +59,8 @@ def evaluate(
     env_kwargs: dict[str, Any] | None = None,
     agent_kwargs: dict[str, Any] | None = None,
     progress: bool | None = None,
+    record: str | Path | None = None,
+    plot: str | Path | None = None,
 ) -> dict[str, Any]:
     """Run ``episodes`` episodes (seeds ``seed, seed + 1, ...``) and aggregate the metrics.
 
@@ -65,6 +68,9 @@ def evaluate(
     ``mean_tracking_error_true`` (averaged over episodes), ``failure_rate``, ``success_rate``,
     ``episodes`` (per-episode metrics), plus ``config`` (the resolved configuration) and
     ``version``. ``v`` and ``omega`` set the target's parameters only when given.
+    ``record`` writes a rerun recording of each episode (``out.rrd``, ``out-ep1.rrd``, ...),
+    with the agent's predicted horizon when it has one; ``plot`` a PNG of each episode's
+    tracking error over time (same naming).
     """
     from agents import make_agent
 
@@ -84,11 +90,31 @@ def evaluate(
     show = episodes > 1 if progress is None else progress
     from tqdm import tqdm
 
-    results = []
+    results, outputs = [], {"recordings": [], "plots": []}
     t0 = time.perf_counter()
     for k in tqdm(range(episodes), desc=f"eval {task}/{agent if isinstance(agent, str) else 'agent'}",
                   disable=not show, file=sys.stderr, unit="ep"):
-        results.append(run_episode(env, ag, seed=seed + k))
+        callbacks = []
+        recorder = history = None
+        if record is not None:
+            from coni_gym.viz.recorder import EpisodeRecorder
+
+            recorder = EpisodeRecorder(_numbered(record, k), recording_name=f"{task} episode {k}")
+            callbacks.append(lambda e, a, o, i, rec=recorder: rec.record(e, i, a))
+        if plot is not None:
+            history = _History()
+            callbacks.append(history)
+        results.append(run_episode(env, ag, seed=seed + k,
+                                   callback=_chain(callbacks) if callbacks else None))
+        if recorder is not None:
+            outputs["recordings"].append(str(recorder.close()))
+        if history is not None:
+            from coni_gym.viz.plots import plot_tracking
+
+            title = (f"{task} / {agent if isinstance(agent, str) else 'agent'}, target "
+                     f"{env.unwrapped.core.target.name} {dict(env.unwrapped.core.target.kwargs)}")
+            outputs["plots"].append(str(plot_tracking(history.arrays(), _numbered(plot, k),
+                                                      title)))
     wall = time.perf_counter() - t0
     base = env.unwrapped
     out: dict[str, Any] = {
@@ -116,5 +142,41 @@ def evaluate(
         "env_kwargs": ekw, "agent_kwargs": dict(agent_kwargs or {}),
     }
     out["version"] = coni_gym.__version__
+    for key, files in outputs.items():
+        if files:
+            out[key] = files
     env.close()
     return out
+
+
+def _chain(callbacks: list[Any]) -> Any:
+    def call(*args: Any) -> None:
+        for cb in callbacks:
+            cb(*args)
+
+    return call
+
+
+def _numbered(path: str | Path, k: int) -> Path:
+    """``out.ext`` for the first episode, ``out-ep{k}.ext`` for the others."""
+    p = Path(path)
+    return p if k == 0 else p.with_name(f"{p.stem}-ep{k}{p.suffix}")
+
+
+class _History:
+    """Collects what :func:`coni_gym.viz.plots.plot_tracking` draws."""
+
+    def __init__(self) -> None:
+        self.rows: list[np.ndarray] = []
+
+    def __call__(self, env: Any, agent: Any, obs: Any, info: dict[str, Any]) -> None:
+        c = env.unwrapped.core
+        self.rows.append(np.concatenate([[info["t"], info["tracking_error"],
+                                          info["tracking_error_true"],
+                                          np.linalg.norm(c.target_state[0, 3:5]),
+                                          c.target_state[0, 15]], c.rel[0, 0:3], c.ref[0, 0:3]]))
+
+    def arrays(self) -> dict[str, np.ndarray]:
+        a = np.array(self.rows)
+        return {"t": a[:, 0], "err": a[:, 1], "err_true": a[:, 2], "target_speed": a[:, 3],
+                "target_yaw_rate": a[:, 4], "rel": a[:, 5:8], "ref": a[:, 8:11]}

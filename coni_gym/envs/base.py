@@ -40,7 +40,7 @@ class ConiEnv(gym.Env):
     summary; physics, sensors, reward and termination live in :mod:`coni_gym.envs.core`.
     """
 
-    metadata = {"render_modes": ["rgb_array"], "render_fps": 100}
+    metadata = {"render_modes": ["rgb_array", "rerun"], "render_fps": 100}
 
     def __init__(
         self,
@@ -55,11 +55,20 @@ class ConiEnv(gym.Env):
         g: float = 9.81,
         n_substeps: int = 2,
         reward_weights: dict[str, float] | None = None,
+        rerun_path: str | None = None,
+        rerun_stream: Any = None,
     ) -> None:
         if render_mode is not None and render_mode not in self.metadata["render_modes"]:
             raise ValueError(f"unknown render_mode {render_mode!r}; valid: None, "
                              f"{', '.join(self.metadata['render_modes'])}")
         self.render_mode = render_mode
+        if render_mode != "rerun" and (rerun_path is not None or rerun_stream is not None):
+            raise ValueError("rerun_path / rerun_stream need render_mode='rerun'")
+        self._rerun_path = rerun_path or ("coni-gym-recording.rrd" if rerun_stream is None
+                                          else None)
+        self._rerun_stream = rerun_stream
+        self._recorder: Any = None
+        self._episodes_recorded = 0
         self.core = SimCore(
             task, num_envs=1, target=target, target_kwargs=target_kwargs, noise=noise,
             sim_profile=sim_profile, randomize=randomize, g=g, n_substeps=n_substeps,
@@ -83,7 +92,11 @@ class ConiEnv(gym.Env):
         self._ep = {"steps": 0, "sum_err": 0.0, "sum_err_true": 0.0, "sum_effort": 0.0,
                     "return": 0.0}
         self._history = []
-        return self.core.obs[0].copy(), self._info()
+        info = self._info()
+        if self.render_mode == "rerun":
+            self._start_recording()
+            self._recorder.record(self, info)
+        return self.core.obs[0].copy(), info
 
     def step(self, action: Any) -> tuple[np.ndarray, float, bool, bool, dict[str, Any]]:
         """Apply ``action`` (normalised, ``[-1, 1]^4``; values outside are clipped) for 10 ms."""
@@ -112,7 +125,9 @@ class ConiEnv(gym.Env):
             info["is_success"] = info["episode_metrics"]["success"]
         else:
             info["is_success"] = self.success_so_far()
-        if self.render_mode is not None:
+        if self._recorder is not None:
+            self._recorder.record(self, info)
+        elif self.render_mode == "rgb_array":
             self._history.append(np.concatenate([core.drone[0, :3], core.target_state[0, :3],
                                                  core.rel[0, :3], core.ref[0, :3]]))
         return core.obs[0].copy(), float(m[M_REWARD]), bool(terminated), truncated, info
@@ -205,7 +220,32 @@ class ConiEnv(gym.Env):
         """Add task-specific per-step entries to ``info``."""
 
     # -- rendering -----------------------------------------------------------------------------
+    def _start_recording(self) -> None:
+        from pathlib import Path
+
+        from coni_gym.viz.recorder import EpisodeRecorder
+
+        if self._recorder is not None:
+            self._recorder.close()
+        k = self._episodes_recorded
+        if self._rerun_stream is not None:
+            self._recorder = EpisodeRecorder(stream=self._rerun_stream)
+        else:
+            path = Path(self._rerun_path)
+            if k:  # one file per episode: name.rrd, name-ep1.rrd, ...
+                path = path.with_name(f"{path.stem}-ep{k}{path.suffix}")
+            self._recorder = EpisodeRecorder(path, recording_name=f"episode {k}")
+        self._episodes_recorded += 1
+
+    def close(self) -> None:
+        if self._recorder is not None:
+            self._recorder.close()
+            self._recorder = None
+        super().close()
+
     def render(self) -> np.ndarray | None:
+        """``rgb_array``: a frame of both views (top views of W and N); ``rerun``: the episode
+        is being recorded at every step already, so nothing to do (returns None)."""
         if self.render_mode != "rgb_array":
             return None
         from coni_gym.viz.frames import render_frame
