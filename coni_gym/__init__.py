@@ -25,6 +25,7 @@ _ENTRY = {"hover": "hover:HoverPointEnv", "landing": "landing:LandingEnv",
 for _task, _id in ENV_IDS.items():
     if _id not in gym.registry:
         gym.register(id=_id, entry_point=f"coni_gym.envs.{_ENTRY[_task]}",
+                     vector_entry_point=f"coni_gym.envs.vector:make_{_task}_vec",
                      max_episode_steps=MAX_EPISODE_STEPS[_task])
 
 

@@ -9,10 +9,38 @@ from typing import Any
 import numpy as np
 
 
+def bench_vector(num_envs: int, steps: int = 200, seed: int = 0, task: str = "hover",
+                 repeats: int = 3) -> dict[str, Any]:
+    """Native vector env throughput in env-steps/s (random actions, paper noise, autoreset),
+    best of ``repeats``, and the memory the batched state takes per env."""
+    import gymnasium as gym
+
+    from coni_gym import ENV_IDS
+
+    env = gym.make_vec(ENV_IDS[task], num_envs=num_envs, vectorization_mode="vector_entry_point",
+                       noise="paper")
+    rng = np.random.default_rng(seed)
+    actions = rng.uniform(-1, 1, (steps, num_envs, 4)).astype(np.float32)
+    env.reset(seed=seed)
+    for a in actions[:20]:
+        env.step(a)
+    rates = []
+    for _ in range(repeats):
+        t0 = time.perf_counter()
+        for a in actions:
+            env.step(a)
+        rates.append(steps * num_envs / (time.perf_counter() - t0))
+    arrays = [v for obj in (env.core, env.task, env.stats) for v in vars(obj).values()
+              if isinstance(v, np.ndarray)]
+    return {"steps_per_s": float(max(rates)),
+            "bytes_per_env": float(sum(a.nbytes for a in arrays) / num_envs)}
+
+
 def bench_env(steps: int = 30000, seed: int = 0, task: str = "hover", repeats: int = 3,
-              ) -> dict[str, Any]:
+              vector_sizes: tuple[int, ...] = (1024, 4096)) -> dict[str, Any]:
     """Single-env ``env.step`` throughput through ``gym.make`` (its wrappers included), with
-    uniform random actions, paper noise and auto-reset on episode end. Best of ``repeats``."""
+    uniform random actions, paper noise and auto-reset on episode end, best of ``repeats``;
+    and the native vector env at ``vector_sizes`` envs (env-steps per second)."""
     from coni_gym.evaluation import make_env
 
     env = make_env(task, noise="paper")
@@ -34,7 +62,10 @@ def bench_env(steps: int = 30000, seed: int = 0, task: str = "hover", repeats: i
                 resets += 1
         rates.append(steps / (time.perf_counter() - t0))
     env.close()
+    vec = {str(n): bench_vector(n, seed=seed, task=task, repeats=repeats) for n in vector_sizes}
     return {"single_steps_per_s": float(max(rates)), "single_steps_per_s_runs": rates,
+            "vector_steps_per_s": {k: v["steps_per_s"] for k, v in vec.items()},
+            "vector_bytes_per_env": {k: v["bytes_per_env"] for k, v in vec.items()},
             "steps": steps, "episodes_reset": resets // repeats, "task": task, "noise": "paper",
             "actions": "uniform random in [-1, 1]^4"}
 

@@ -25,9 +25,11 @@ def _finite(s: str) -> float:
     return v
 
 
+from coni_gym.evaluation import TASK_NAMES  # noqa: E402
+
+
 def build_parser() -> argparse.ArgumentParser:
     from agents import AGENT_NAMES
-    from coni_gym.evaluation import TASK_NAMES
     from coni_gym.targets import PROFILE_NAMES
 
     p = argparse.ArgumentParser(prog="coni-gym", description=__doc__)
@@ -63,6 +65,9 @@ def build_parser() -> argparse.ArgumentParser:
     be = bsub.add_parser("env", help="single-env env.step throughput")
     be.add_argument("--steps", type=_positive_int, default=30000)
     be.add_argument("--repeats", type=_positive_int, default=3)
+    be.add_argument("--task", default="hover", choices=TASK_NAMES)
+    be.add_argument("--vector-sizes", default="1024,4096",
+                    help="comma-separated numbers of envs for the vector env ('' to skip)")
     be.add_argument("--json", action="store_true")
     br = bsub.add_parser("record", help="cost of a rerun recording on a CoNi-MPC episode")
     br.add_argument("--task", default="hover", choices=TASK_NAMES)
@@ -169,10 +174,15 @@ def main(argv: list[str] | None = None) -> int:
             elif args.command == "bench" and args.what == "env":
                 from coni_gym.bench import bench_env
 
-                res = bench_env(steps=args.steps, repeats=args.repeats)
+                sizes = tuple(int(x) for x in args.vector_sizes.split(",") if x.strip())
+                res = bench_env(steps=args.steps, repeats=args.repeats, task=args.task,
+                                vector_sizes=sizes)
                 if not as_json:
                     print(f"single env: {res['single_steps_per_s']:,.0f} steps/s "
                           f"({res['actions']}, paper noise)")
+                    for n, rate in res["vector_steps_per_s"].items():
+                        print(f"vector env, {n} envs: {rate:,.0f} env-steps/s, "
+                              f"{res['vector_bytes_per_env'][n]:,.0f} bytes per env")
             elif args.command == "bench" and args.what == "record":
                 from coni_gym.bench import bench_record
 

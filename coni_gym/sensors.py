@@ -21,7 +21,9 @@ from dataclasses import dataclass, fields
 from typing import Any
 
 import numpy as np
-from numba import njit
+from numba import njit, prange
+
+from coni_gym._jit import batched
 
 #: layout of one measurement row: rel(10) = p, v, q_NB; imu(6) = acc, gyro
 MEAS_DIM = 16
@@ -74,10 +76,10 @@ def make_noise(noise: str | dict[str, float] | NoiseConfig | None) -> NoiseConfi
     raise ValueError(f"noise must be 'paper', 'none' or a dict of sigmas, got {noise!r}")
 
 
-@njit(cache=True)
+@batched
 def relative_truth(drone, tgt, g, rel, imu):
     """True relative state ``rel`` (B, 10) and exact IMU ``imu`` (B, 6) from world states."""
-    for b in range(drone.shape[0]):
+    for b in prange(drone.shape[0]):
         d = drone[b]
         t = tgt[b]
         nw, nx, ny, nz = t[9], t[10], t[11], t[12]
@@ -144,36 +146,45 @@ def _noisy(rel, imu, z, sigma, out):
         out[13 + i] = imu[3 + i] + z[12 + i] * sigma[4]
 
 
-@njit(cache=True)
+@batched
 def sense(rel, imu, z, drop_u, sigma, latency, dropout, ring, ring_pos, imu_buf, imu_pos,
           est, imu_raw, imu_filt, active, prefill):
     """One measurement step for every active env; ``prefill`` fills the buffers (reset).
 
     ``latency`` (B, 2): delay in control steps of the relative estimate and of the IMU.
     """
-    m = np.empty(MEAS_DIM)
     win = imu_buf.shape[1]
-    for b in range(rel.shape[0]):
+    for b in prange(rel.shape[0]):
         if not active[b]:
             continue
-        _noisy(rel[b], imu[b], z[b], sigma, m)
         if prefill[b]:
-            for k in range(RING_LEN):
-                ring[b, k, :] = m
-            for k in range(win):
-                imu_buf[b, k, :] = m[10:16]
             ring_pos[b] = 0
             imu_pos[b] = 0
-            est[b, :] = m[0:10]
         else:
             ring_pos[b] = (ring_pos[b] + 1) % RING_LEN
-            ring[b, ring_pos[b], :] = m
-            if drop_u[b] >= dropout:
-                est[b, :] = ring[b, (ring_pos[b] - latency[b, 0]) % RING_LEN, 0:10]
             imu_pos[b] = (imu_pos[b] + 1) % win
-            imu_buf[b, imu_pos[b], :] = ring[b, (ring_pos[b] - latency[b, 1]) % RING_LEN, 10:16]
-        imu_raw[b, :] = imu_buf[b, imu_pos[b], :]
+        rb = ring[b]
+        slot = rb[ring_pos[b]]
+        _noisy(rel[b], imu[b], z[b], sigma, slot)  # the new measurement, into the ring
+        if prefill[b]:
+            for k in range(RING_LEN):
+                for i in range(MEAS_DIM):
+                    rb[k, i] = slot[i]
+            for k in range(win):
+                for i in range(6):
+                    imu_buf[b, k, i] = slot[10 + i]
+            for i in range(10):
+                est[b, i] = slot[i]
+        else:
+            if drop_u[b] >= dropout:
+                old = rb[(ring_pos[b] - latency[b, 0]) % RING_LEN]
+                for i in range(10):
+                    est[b, i] = old[i]
+            old = rb[(ring_pos[b] - latency[b, 1]) % RING_LEN]
+            for i in range(6):
+                imu_buf[b, imu_pos[b], i] = old[10 + i]
         for i in range(6):
+            imu_raw[b, i] = imu_buf[b, imu_pos[b], i]
             acc = 0.0
             for k in range(win):
                 acc += imu_buf[b, k, i]

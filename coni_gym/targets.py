@@ -24,7 +24,9 @@ from dataclasses import dataclass, field
 from typing import Any
 
 import numpy as np
-from numba import njit
+from numba import njit, prange
+
+from coni_gym._jit import batched
 
 TARGET_STATE_DIM = 19
 N_PARAMS = 32
@@ -84,7 +86,20 @@ def _planar_velocity(prm, t):
 
 @njit(cache=True)
 def advance_planar(prm, t0, xy, t1):
-    """Integrate the planar position from ``t0`` to ``t1`` in place (Gauss-Legendre, 5 nodes)."""
+    """Advance the planar position from ``t0`` to ``t1`` in place: closed form for a circle
+    (and rest), 5-node Gauss-Legendre quadrature of the exact velocity otherwise."""
+    kind = int(prm[_KIND])
+    if kind == KIND_STATIONARY:
+        return
+    if kind == KIND_CIRCLE:
+        # chord of an arc: v dt (cos, sin)(mid heading) sinc(omega dt / 2), exact for any omega
+        dt = t1 - t0
+        u = 0.5 * prm[_OMEGA] * dt
+        sinc = 1.0 - u * u / 6.0 if abs(u) < 1e-4 else math.sin(u) / u
+        mid = prm[_YAW0] + prm[_OMEGA] * 0.5 * (t0 + t1)
+        xy[0] += prm[_V] * dt * math.cos(mid) * sinc
+        xy[1] += prm[_V] * dt * math.sin(mid) * sinc
+        return
     half = 0.5 * (t1 - t0)
     mid = 0.5 * (t1 + t0)
     dx, dy = 0.0, 0.0
@@ -104,6 +119,11 @@ def target_state(prm, t, xy, out):
     out[0], out[1], out[2] = xy[0], xy[1], DECK_HEIGHT
     out[3], out[4], out[5] = s * c, s * sn, 0.0
     out[6], out[7], out[8] = sd * c - s * yr * sn, sd * sn + s * yr * c, 0.0
+    if prm[_DECK] <= 0.5:  # planar: a yaw-only attitude, rates about z
+        out[9], out[10], out[11], out[12] = math.cos(0.5 * yaw), 0.0, 0.0, math.sin(0.5 * yaw)
+        out[13], out[14], out[15] = 0.0, 0.0, yr
+        out[16], out[17], out[18] = 0.0, 0.0, ya
+        return
     phi = th = dphi = dth = ddphi = ddth = 0.0
     if prm[_DECK] > 0.5:
         w = 2.0 * math.pi / prm[_DECK_PERIOD]
@@ -135,11 +155,11 @@ def target_state(prm, t, xy, out):
                - yr * dth * cphi * sth)
 
 
-@njit(cache=True)
-def step_targets(prm, t, dt, xy, out, active):
-    """Batched: advance the time ``t`` and planar position of every active env by ``dt`` and
-    fill its exact state (scripted targets are filled from their table by the caller)."""
-    for b in range(prm.shape[0]):
+@batched
+def step_targets(prm, t, steps, dt, xy, out, active):
+    """Batched: advance the time ``t``, the step count and the planar position of every active
+    env by ``dt`` and fill its exact state (scripted targets: from their table, by the caller)."""
+    for b in prange(prm.shape[0]):
         if not active[b]:
             continue
         t1 = t[b] + dt
@@ -147,6 +167,7 @@ def step_targets(prm, t, dt, xy, out, active):
             advance_planar(prm[b], t[b], xy[b], t1)
             target_state(prm[b], t1, xy[b], out[b])
         t[b] = t1
+        steps[b] += 1
 
 
 # ---------------------------------------------------------------------------------------------

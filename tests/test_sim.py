@@ -28,7 +28,7 @@ def _fly(n_sub, prm, start, seconds=15.0, dt=0.01):
             obs[10:16] = [0, 0, G, 0, 0, 0]
             obs[16:19], obs[19:22], obs[22:26] = ref, ref_v, [1, 0, 0, 0]
             cmd[b] = ActionLimits().to_command(ctrl.act(obs))
-        integrate_drones(state, cmd, prm, G, dt, n_sub)
+        integrate_drones(state, cmd, prm, G, dt, n_sub, np.ones(len(state), np.bool_))
     return state
 
 
@@ -55,7 +55,7 @@ def test_hover_thrust_zero_rates_holds_position():
     prm[0, 2] = 1.0
     cmd = np.array([[G, 0.0, 0.0, 0.0]])
     for _ in range(1000):
-        integrate_drones(state, cmd, prm, G, 0.01, 2)
+        integrate_drones(state, cmd, prm, G, 0.01, 2, np.ones(1, np.bool_))
     np.testing.assert_allclose(state[0, 0:3], [1.0, 2.0, 3.0], atol=1e-10)
     np.testing.assert_allclose(state[0, 3:6], 0.0, atol=1e-10)
 
@@ -64,7 +64,7 @@ def test_rate_lag_is_first_order():
     prm = np.zeros((1, DRONE_PARAM_DIM))
     prm[0, 0], prm[0, 2] = 0.03, 1.0
     state = hover_state(np.zeros((1, 3)), G)
-    integrate_drones(state, np.array([[G, 1.0, 0.0, 0.0]]), prm, G, 0.03, 3)
+    integrate_drones(state, np.array([[G, 1.0, 0.0, 0.0]]), prm, G, 0.03, 3, np.ones(1, np.bool_))
     np.testing.assert_allclose(state[0, 10], 1.0 - np.exp(-1.0), rtol=1e-12)
 
 

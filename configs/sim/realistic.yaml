@@ -1,5 +1,6 @@
 # A real small quadrotor: first-order body-rate and thrust response, linear drag (body axes,
-# 1/s), gusty wind (Ornstein-Uhlenbeck around wind_mean), a thrust coefficient 5 % off the
+# 1/s), gusty wind (around wind_mean, with the spectrum of an Ornstein-Uhlenbeck process of
+# std gust_sigma and correlation time gust_tau, drawn per episode), a thrust coefficient 5 % off the
 # controller's model, and sensor latency (control steps of 10 ms). These nominal values hold
 # unless randomize=True is passed to the env; then each episode draws from the ranges below.
 tau_rate: 0.03

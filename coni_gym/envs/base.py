@@ -9,7 +9,6 @@ import gymnasium as gym
 import numpy as np
 
 from coni_gym.envs.core import (
-    M_EFFORT,
     M_ERR_EST,
     M_ERR_TRUE,
     M_R_ALIVE,
@@ -27,9 +26,10 @@ from coni_gym.envs.core import (
     RewardWeights,
     SimCore,
 )
+from coni_gym.envs.episode import FAILURE_THRESHOLD, EpisodeStats, summary_dict
 from coni_gym.tasks.base import Task
 
-FAILURE_THRESHOLD = 0.30  # m, mean e_i above which an episode is a tracking failure (paper)
+__all__ = ["ConiEnv", "FAILURE_THRESHOLD", "DEFAULT_MAX_STEPS"]
 DEFAULT_MAX_STEPS = 1500
 
 
@@ -81,16 +81,16 @@ class ConiEnv(gym.Env):
         self.observation_space = gym.spaces.Box(-np.inf, np.inf, (OBS_DIM,), np.float32)
         self.action_space = gym.spaces.Box(-1.0, 1.0, (4,), np.float32)
         self._act = np.zeros((1, 4))
-        self._ep: dict[str, float] = {}
+        self._ep = EpisodeStats(1)
+        self._env0 = np.zeros(1, dtype=np.int64)
         self._history: list[np.ndarray] = []
 
     # -- Gymnasium API ---------------------------------------------------------------------
     def reset(self, *, seed: int | None = None, options: dict[str, Any] | None = None,
               ) -> tuple[np.ndarray, dict[str, Any]]:
         super().reset(seed=seed)
-        self.core.reset_envs(np.zeros(1, dtype=np.int64), [self.np_random], self.np_random)
-        self._ep = {"steps": 0, "sum_err": 0.0, "sum_err_true": 0.0, "sum_effort": 0.0,
-                    "return": 0.0}
+        self.core.reset_envs(self._env0, [self.np_random], self.np_random)
+        self._ep.reset(self._env0)
         self._history = []
         info = self._info()
         if self.render_mode == "rerun":
@@ -110,13 +110,8 @@ class ConiEnv(gym.Env):
         core.step(self._act, self.np_random)
         m = core.metrics[0]
         terminated = m[M_TERM] != TERM_NONE
-        ep = self._ep
-        ep["steps"] += 1
-        ep["sum_err"] += m[M_ERR_EST]
-        ep["sum_err_true"] += m[M_ERR_TRUE]
-        ep["sum_effort"] += m[M_EFFORT]
-        ep["return"] += m[M_REWARD]
-        truncated = not terminated and ep["steps"] >= self.max_episode_steps
+        self._ep.add(core.metrics)
+        truncated = bool(not terminated and self._ep.steps[0] >= self.max_episode_steps)
         info = self._info()
         # ``gym.make``'s TimeLimit may end the episode without telling the env, so the success
         # of the episode so far is in every step's info; it is final at the episode's end.
@@ -148,26 +143,10 @@ class ConiEnv(gym.Env):
 
     # -- episode summary ---------------------------------------------------------------------
     def episode_metrics(self, terminated: bool) -> dict[str, Any]:
-        """The paper's metrics for the episode so far (DESIGN.md, metrics)."""
-        ep = self._ep
-        n = max(ep["steps"], 1)
-        mean_err = ep["sum_err"] / n
-        reason = TERM_REASONS[int(self.core.metrics[0, M_TERM])] if terminated else ""
-        # a touchdown ends a landing early without failing it
-        failed = bool((terminated and reason != "touchdown") or mean_err > FAILURE_THRESHOLD)
-        out = {
-            "steps": int(ep["steps"]),
-            "duration_s": float(ep["steps"] * self.dt),
-            "mean_tracking_error": float(mean_err),
-            "mean_tracking_error_true": float(ep["sum_err_true"] / n),
-            "control_effort": float(ep["sum_effort"] / n),
-            "return": float(ep["return"]),
-            "terminated": bool(terminated),
-            "termination_reason": reason,
-            "failed": failed,
-        }
+        """The paper's metrics for the episode so far (DESIGN.md, metrics), plus the task's."""
+        summary = self._ep.summary(self._env0, np.array([bool(terminated)]), self.core)
+        out = summary_dict(summary, 0, self.dt)
         out.update(self.task_metrics(out))
-        out["success"] = bool(self.task_success(out))
         return out
 
     def task_metrics(self, metrics: dict[str, Any]) -> dict[str, Any]:
@@ -175,11 +154,12 @@ class ConiEnv(gym.Env):
         return {}
 
     def success_so_far(self) -> bool:
-        ep = self._ep
-        return bool(ep["sum_err"] <= FAILURE_THRESHOLD * max(ep["steps"], 1))
-
-    def task_success(self, metrics: dict[str, Any]) -> bool:
-        return not metrics["failed"]
+        """Would the episode succeed if it ended now (untruncated)?"""
+        if type(self.task).success is Task.success:  # the common case, without arrays
+            return bool(self._ep.sums[0, 0] <= FAILURE_THRESHOLD * max(int(self._ep.steps[0]), 1))
+        term = np.array([TERM_NONE])
+        failed = self._ep.failed(self._env0, np.zeros(1, np.bool_), term)
+        return bool(self.task.success(self._env0, failed, term, self.core)[0])
 
     # -- info ----------------------------------------------------------------------------------
     def _info(self) -> dict[str, Any]:

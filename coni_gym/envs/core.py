@@ -17,20 +17,20 @@ from dataclasses import dataclass
 from typing import Any
 
 import numpy as np
-from numba import njit
+from numba import njit, prange
 
 from coni_gym import geometry as geo
-from coni_gym.dynamics import quat_rotate
+from coni_gym._jit import batched
 from coni_gym.sensors import MEAS_DIM, N_NOISE, RING_LEN, make_noise, relative_truth, sense
-from coni_gym.sim.profiles import draw_dynamics, make_sim_profile
+from coni_gym.sim.profiles import N_GUST_MODES, draw_dynamics, draw_gusts, make_sim_profile
 from coni_gym.sim.quadrotor import (
     DRONE_PARAM_DIM,
     DRONE_STATE_DIM,
     P_WIND,
-    hover_state,
     integrate_drones,
 )
 from coni_gym.targets import (
+    KIND_SCRIPTED,
     TARGET_STATE_DIM,
     ScriptedTarget,
     TargetProfile,
@@ -103,6 +103,58 @@ class ActionLimits:
 
 
 @njit(cache=True)
+def reset_targets(prm, xy, out, active):
+    """Exact target states at t = 0 for the active envs (planar positions already set)."""
+    for b in range(prm.shape[0]):
+        if active[b] and int(prm[b, 0]) != KIND_SCRIPTED:
+            target_state(prm[b], 0.0, xy[b], out[b])
+
+
+@njit(cache=True)
+def place_drones(tgt, ref, dprm, g, drone, active):
+    """Drones on the reference's first point, at rest in W, level with the target's heading,
+    at hover thrust (their thrust coefficient included)."""
+    for b in range(tgt.shape[0]):
+        if not active[b]:
+            continue
+        t = tgt[b]
+        nw, nx, ny, nz = t[9], t[10], t[11], t[12]
+        px, py, pz = ref[b, 0], ref[b, 1], ref[b, 2]
+        # R_WN p
+        r00 = 1 - 2 * (ny * ny + nz * nz)
+        r01 = 2 * (nx * ny - nw * nz)
+        r02 = 2 * (nx * nz + nw * ny)
+        r10 = 2 * (nx * ny + nw * nz)
+        r11 = 1 - 2 * (nx * nx + nz * nz)
+        r12 = 2 * (ny * nz - nw * nx)
+        r20 = 2 * (nx * nz - nw * ny)
+        r21 = 2 * (ny * nz + nw * nx)
+        r22 = 1 - 2 * (nx * nx + ny * ny)
+        drone[b, 0] = t[0] + r00 * px + r01 * py + r02 * pz
+        drone[b, 1] = t[1] + r10 * px + r11 * py + r12 * pz
+        drone[b, 2] = t[2] + r20 * px + r21 * py + r22 * pz
+        yaw = math.atan2(2 * (nw * nz + nx * ny), 1 - 2 * (ny * ny + nz * nz))
+        drone[b, 3:6] = 0.0
+        drone[b, 6], drone[b, 7], drone[b, 8], drone[b, 9] = (math.cos(0.5 * yaw), 0.0, 0.0,
+                                                              math.sin(0.5 * yaw))
+        drone[b, 10:13] = 0.0
+        drone[b, 13] = g * dprm[b, 2]
+
+
+@njit(cache=True)
+def gust_wind(gusts, wind_mean, t, dprm, active):
+    """Wind of every active env at its time: mean plus its sum-of-sinusoids gust field."""
+    for b in range(gusts.shape[0]):
+        if not active[b]:
+            continue
+        for a in range(3):
+            w = wind_mean[b, a]
+            for k in range(gusts.shape[2]):
+                w += gusts[b, a, k, 0] * math.sin(gusts[b, a, k, 1] * t[b] + gusts[b, a, k, 2])
+            dprm[b, P_WIND + a] = w
+
+
+@njit(cache=True)
 def actions_to_commands(action, lim, cmd):
     for b in range(action.shape[0]):
         a0 = min(1.0, max(-1.0, action[b, 0]))
@@ -138,10 +190,10 @@ def _box_distance(px, py, pz):
     return math.sqrt(dx * dx + dy * dy + dz * dz)
 
 
-@njit(cache=True)
+@batched
 def score(rel, est, ref, imu_filt, drone, action, hover_action, cmd, g, w, active, metrics, obs):
     """Tracking errors, reward terms, termination and observation of every active env."""
-    for b in range(rel.shape[0]):
+    for b in prange(rel.shape[0]):
         if not active[b]:
             continue
         m = metrics[b]
@@ -249,14 +301,25 @@ class SimCore:
         self.task = task
         self.num_envs = B = num_envs
         self.target_kwargs = dict(target_kwargs or {})
-        self.target = make_target(target, **self.target_kwargs)
+        if isinstance(target, list | tuple):  # one profile per env (names or objects)
+            if len(target) != num_envs:
+                raise ValueError(f"target: a list needs one profile per env ({num_envs}), got "
+                                 f"{len(target)}")
+            kws = (target_kwargs if isinstance(target_kwargs, list | tuple)
+                   else [self.target_kwargs] * num_envs)
+            self.target_bases = [make_target(t, **dict(k or {})) for t, k in zip(target, kws,
+                                                                                  strict=True)]
+        else:
+            self.target_bases = [make_target(target, **self.target_kwargs)] * num_envs
+        self.target = self.target_bases[0]
         self.noise = make_noise(noise)
         self.sim_profile = make_sim_profile(sim_profile)
         self.randomize = parse_randomize(randomize)
         for k in ("v", "omega"):
-            if k in self.randomize and k not in self.target.kwargs:
-                raise ValueError(f"randomize[{k!r}] needs a target profile that takes {k!r}; "
-                                 f"{self.target.name!r} takes {list(self.target.kwargs)}")
+            for tb in self.target_bases:
+                if k in self.randomize and k not in tb.kwargs:
+                    raise ValueError(f"randomize[{k!r}] needs a target profile that takes {k!r}; "
+                                     f"{tb.name!r} takes {list(tb.kwargs)}")
         self.g, self.dt, self.n_substeps = float(g), float(dt), n_substeps
         self.limits = limits or ActionLimits()
         self.reward_weights = reward or RewardWeights()
@@ -271,11 +334,16 @@ class SimCore:
         self.drone_params = np.zeros((B, DRONE_PARAM_DIM))
         self.latency = np.zeros((B, 2), dtype=np.int64)
         self.wind_mean = np.zeros((B, 3))
-        self.gust = np.zeros((B, 3))
+        self.gusts = np.zeros((B, 3, N_GUST_MODES, 3))
         self.target_params = np.zeros((B, 32))
         self.target_xy = np.zeros((B, 2))
         self.target_state = np.zeros((B, TARGET_STATE_DIM))
-        self.target_profiles: list[TargetProfile] = [self.target] * B
+        self.target_profiles: list[TargetProfile] = list(self.target_bases)
+        self._base_target_params = np.stack([tb.params(np.random.default_rng(0))
+                                             for tb in self.target_bases])
+        self._is_scripted = np.array([isinstance(tb, ScriptedTarget) for tb in self.target_bases])
+        prm, lat, wind = draw_dynamics(self.sim_profile, False, np.random.default_rng(0))
+        self._nominal = (prm, lat, wind)
         self._scripted: dict[int, np.ndarray] = {}
         self.rel = np.zeros((B, REF_DIM))
         self.imu = np.zeros((B, 6))
@@ -291,98 +359,110 @@ class SimCore:
         self.action = np.zeros((B, 4))
         self.metrics = np.zeros((B, N_METRICS))
         self.obs = np.zeros((B, OBS_DIM), dtype=np.float32)
-        self._z = np.zeros((B, N_NOISE))
+        self._z = np.zeros((B, N_NOISE), dtype=np.float32)
         self._drop = np.ones(B)
         self._all = np.ones(B, dtype=np.bool_)
         self._mode_step = np.zeros(B, dtype=np.bool_)
         self._noise_on = not self.noise.is_zero
-        self._gust_decay = math.exp(-self.dt / self.sim_profile.gust_tau)
-        self._gust_gain = self.sim_profile.gust_sigma * math.sqrt(1.0 - self._gust_decay ** 2)
+        # serial kernels, or their parallel builds for large batches (same results)
+        self._integrate = integrate_drones.pick(B)
+        self._step_targets = step_targets.pick(B)
+        self._truth = relative_truth.pick(B)
+        self._sense = sense.pick(B)
+        self._score = score.pick(B)
+        self._gusty = self.sim_profile.gust_sigma > 0
 
     # -- reset ---------------------------------------------------------------------------------
     def reset_envs(self, envs: np.ndarray, rngs: list[np.random.Generator],
                    noise_rng: np.random.Generator) -> None:
-        """Start new episodes in ``envs`` (indices) with per-env generators ``rngs``."""
+        """Start new episodes in ``envs`` (indices) with per-env generators ``rngs``.
+
+        Vectorised over the envs; only per-episode random draws (random targets, randomised
+        r, v, omega or dynamics) loop in Python, each env with its own generator."""
         envs = np.asarray(envs, dtype=np.int64)
+        if envs.size == 0:
+            return
         mask = np.zeros(self.num_envs, dtype=np.bool_)
         mask[envs] = True
+        self.task.reset_envs(envs, rngs)
+        self.target_params[envs] = self._base_target_params[envs]
+        draw_v = "v" in self.randomize or "omega" in self.randomize
         for b, rng in zip(envs, rngs, strict=True):
-            self.task.reset_env(int(b), rng)
-            profile = self.target
-            if "v" in self.randomize or "omega" in self.randomize:
-                kw = dict(self.target.kwargs)
+            base = self.target_bases[b]
+            if draw_v:
+                kw = dict(base.kwargs)
                 for k in ("v", "omega"):
                     if k in self.randomize:
                         kw[k] = float(rng.uniform(*self.randomize[k]))
-                profile = TargetProfile(self.target.name, kw)
-            self.target_profiles[b] = profile
-            self.target_params[b] = profile.params(rng)
-            prm, lat, wind = draw_dynamics(self.sim_profile, self.randomize.get("dynamics", False),
-                                           rng)
-            self.drone_params[b], self.latency[b], self.wind_mean[b] = prm, lat, wind
-            self.gust[b] = 0.0
-            self.drone_params[b, P_WIND:P_WIND + 3] = wind
-            self.t[b] = 0.0
-            self.steps[b] = 0
-            self.target_xy[b] = 0.0
-            if isinstance(profile, ScriptedTarget):
-                self._scripted[int(b)] = profile.trajectory(np.zeros(1))
-                self.target_state[b] = self._scripted[int(b)][0]
-            else:
-                self._scripted.pop(int(b), None)
-                target_state(self.target_params[b], 0.0, self.target_xy[b], self.target_state[b])
-            # start on the reference's first point, at rest in W, level, at hover thrust
-            ts = self.target_state[b]
-            p0 = self.task.initial_rel_pos(int(b))
-            yaw = math.atan2(2 * (ts[9] * ts[12] + ts[10] * ts[11]),
-                             1 - 2 * (ts[11] ** 2 + ts[12] ** 2))
-            self.drone[b] = hover_state(ts[0:3] + quat_rotate(ts[9:13], p0), self.g)[0]
-            self.drone[b, 6], self.drone[b, 9] = math.cos(0.5 * yaw), math.sin(0.5 * yaw)
-            self.drone[b, 13] = self.g * self.drone_params[b, 2]
-            self.ref[b] = self.task.reference(np.zeros(1), int(b))[0]
+                self.target_profiles[b] = TargetProfile(base.name, kw)
+                self.target_params[b] = self.target_profiles[b].params(rng)
+            elif base.name == "random" or (base.name == "deck" and
+                                           base.kwargs.get("base") == "random"):
+                self.target_params[b] = base.params(rng)
+        if self.randomize.get("dynamics", False):
+            for b, rng in zip(envs, rngs, strict=True):
+                self.drone_params[b], self.latency[b], self.wind_mean[b] = draw_dynamics(
+                    self.sim_profile, True, rng)
+        else:
+            self.drone_params[envs], self.latency[envs], self.wind_mean[envs] = self._nominal
+        if self._gusty:
+            for b, rng in zip(envs, rngs, strict=True):
+                self.gusts[b] = draw_gusts(self.sim_profile, rng)
+        self.drone_params[envs, P_WIND:P_WIND + 3] = self.wind_mean[envs]
+        self.t[envs] = 0.0
+        self.steps[envs] = 0
+        self.target_xy[envs] = self.target_params[envs][:, 4:6]
+        reset_targets(self.target_params, self.target_xy, self.target_state, mask)
+        for b in envs[self._is_scripted[envs]]:
+            self._scripted[int(b)] = self.target_bases[b].trajectory(np.zeros(1))
+            self.target_state[b] = self._scripted[int(b)][0]
+        # start on the reference's first point, at rest in W, level, at hover thrust
+        self.ref[envs] = self.task.reference_at(envs, np.zeros(envs.size))
+        place_drones(self.target_state, self.ref, self.drone_params, self.g, self.drone, mask)
         self.action[envs] = self.hover_action
-        self.cmd[envs] = np.array([self.g, 0.0, 0.0, 0.0])
-        relative_truth(self.drone, self.target_state, self.g, self.rel, self.imu)
+        self.cmd[envs] = (self.g, 0.0, 0.0, 0.0)
+        self._truth(self.drone, self.target_state, self.g, self.rel, self.imu)
         self._draw_noise(noise_rng)
-        sense(self.rel, self.imu, self._z, self._drop, self._sigma, self.latency,
+        self._sense(self.rel, self.imu, self._z, self._drop, self._sigma, self.latency,
               self.sim_profile.dropout, self._ring, self._ring_pos, self._imu_buf, self._imu_pos,
               self.est, self.imu_raw, self.imu_filt, mask, mask)
-        score(self.rel, self.est, self.ref, self.imu_filt, self.drone, self.action,
+        self._score(self.rel, self.est, self.ref, self.imu_filt, self.drone, self.action,
               self.hover_action, self.cmd, self.g, self._w, mask, self.metrics, self.obs)
         if self.task.has_events:
             self.task.events(self, mask)
 
     # -- step ----------------------------------------------------------------------------------
-    def step(self, action: np.ndarray, noise_rng: np.random.Generator) -> None:
-        """Advance every env by one control period under normalised ``action`` (B, 4)."""
+    def step(self, action: np.ndarray, noise_rng: np.random.Generator,
+             active: np.ndarray | None = None) -> None:
+        """Advance every env (or the ``active`` ones) by one control period under normalised
+        ``action`` (B, 4); inactive envs keep their state."""
+        act = self._all if active is None else active
         self.action[:] = action
         actions_to_commands(self.action, self._lim, self.cmd)
-        if self._gust_gain > 0.0:
-            self.gust *= self._gust_decay
-            self.gust += self._gust_gain * noise_rng.standard_normal((self.num_envs, 3))
-            self.drone_params[:, P_WIND:P_WIND + 3] = self.wind_mean + self.gust
-        integrate_drones(self.drone, self.cmd, self.drone_params, self.g, self.dt, self.n_substeps)
-        step_targets(self.target_params, self.t, self.dt, self.target_xy, self.target_state,
-                     self._all)
-        self.steps += 1
+        if self._gusty:  # the wind over this step: the gust field at the step's start
+            gust_wind(self.gusts, self.wind_mean, self.t, self.drone_params, act)
+        self._integrate(self.drone, self.cmd, self.drone_params, self.g, self.dt, self.n_substeps,
+                         act)
+        self._step_targets(self.target_params, self.t, self.steps, self.dt, self.target_xy,
+                           self.target_state, act)
         if self._scripted:
             self._fill_scripted()
-        relative_truth(self.drone, self.target_state, self.g, self.rel, self.imu)
+        self._truth(self.drone, self.target_state, self.g, self.rel, self.imu)
         self._draw_noise(noise_rng)
-        sense(self.rel, self.imu, self._z, self._drop, self._sigma, self.latency,
+        self._sense(self.rel, self.imu, self._z, self._drop, self._sigma, self.latency,
               self.sim_profile.dropout, self._ring, self._ring_pos, self._imu_buf, self._imu_pos,
-              self.est, self.imu_raw, self.imu_filt, self._all, self._mode_step)
+              self.est, self.imu_raw, self.imu_filt, act, self._mode_step)
         if not self.task.static_reference:
             self.task.reference_now(self.t, self.ref)
-        score(self.rel, self.est, self.ref, self.imu_filt, self.drone, self.action,
-              self.hover_action, self.cmd, self.g, self._w, self._all, self.metrics,
-              self.obs)
+        self._score(self.rel, self.est, self.ref, self.imu_filt, self.drone, self.action,
+              self.hover_action, self.cmd, self.g, self._w, act, self.metrics, self.obs)
         if self.task.has_events:
-            self.task.events(self, self._all)
+            self.task.events(self, act)
 
     def _draw_noise(self, rng: np.random.Generator) -> None:
         if self._noise_on:
-            self._z[:] = rng.standard_normal((self.num_envs, N_NOISE))
+            # float32 draws: twice as fast, and far finer than the noise levels they scale
+            rng.standard_normal(out=self._z, dtype=np.float32)
         if self.sim_profile.dropout > 0:
             self._drop[:] = rng.random(self.num_envs)
 

@@ -5,6 +5,7 @@ from __future__ import annotations
 from typing import Any
 
 from coni_gym.envs.base import ConiEnv
+from coni_gym.envs.core import parse_randomize
 from coni_gym.tasks.hover import HoverTask
 
 
@@ -50,10 +51,13 @@ class HoverPointEnv(ConiEnv):
                  sim_profile: Any = "ideal", randomize: bool | dict[str, Any] | None = None,
                  max_episode_steps: int | None = None, render_mode: str | None = None,
                  **kwargs: Any) -> None:
-        from coni_gym.envs.core import parse_randomize
-
-        r_range = parse_randomize(randomize).get("r")
-        task = HoverTask(1, kwargs.get("g", 9.81), r=r, z=z, r_range=r_range)
+        task = self.build_task(1, kwargs.get("g", 9.81), randomize, r=r, z=z)
         super().__init__(task, target=target, target_kwargs=target_kwargs, noise=noise,
                          sim_profile=sim_profile, randomize=randomize,
                          max_episode_steps=max_episode_steps, render_mode=render_mode, **kwargs)
+
+    @staticmethod
+    def build_task(num_envs: int, g: float, randomize: Any = None, r: float = 1.0,
+                   z: float = 2.0) -> HoverTask:
+        """The task for ``num_envs`` envs (the vector env builds it the same way)."""
+        return HoverTask(num_envs, g, r=r, z=z, r_range=parse_randomize(randomize).get("r"))

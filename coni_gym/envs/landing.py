@@ -8,7 +8,7 @@ import numpy as np
 
 from coni_gym.envs.base import ConiEnv
 from coni_gym.envs.core import parse_randomize
-from coni_gym.tasks.landing import MAX_TOUCHDOWN_SPEED, MAX_TOUCHDOWN_TILT_DEG, LandingTask
+from coni_gym.tasks.landing import LandingTask
 
 
 class LandingEnv(ConiEnv):
@@ -33,12 +33,18 @@ class LandingEnv(ConiEnv):
                  max_episode_steps: int | None = None, render_mode: str | None = None,
                  max_vel: float = 1.0, max_acc: float = 1.0, touchdown_speed: float = 0.2,
                  **kwargs: Any) -> None:
-        task = LandingTask(1, kwargs.get("g", 9.81), r=r, z0=z0,
-                           r_range=parse_randomize(randomize).get("r"), max_vel=max_vel,
-                           max_acc=max_acc, touchdown_speed=touchdown_speed)
+        task = self.build_task(1, kwargs.get("g", 9.81), randomize, r=r, z0=z0, max_vel=max_vel,
+                               max_acc=max_acc, touchdown_speed=touchdown_speed)
         super().__init__(task, target=target, target_kwargs=target_kwargs, noise=noise,
                          sim_profile=sim_profile, randomize=randomize,
                          max_episode_steps=max_episode_steps, render_mode=render_mode, **kwargs)
+
+    @staticmethod
+    def build_task(num_envs: int, g: float, randomize: Any = None, r: float = 4.0,
+                   z0: float = 2.0, max_vel: float = 1.0, max_acc: float = 1.0,
+                   touchdown_speed: float = 0.2) -> LandingTask:
+        return LandingTask(num_envs, g, r=r, z0=z0, r_range=parse_randomize(randomize).get("r"),
+                           max_vel=max_vel, max_acc=max_acc, touchdown_speed=touchdown_speed)
 
     def task_metrics(self, metrics: dict[str, Any]) -> dict[str, Any]:
         rel = self.core.rel[0]
@@ -49,10 +55,3 @@ class LandingEnv(ConiEnv):
                 "touchdown_offset": float(np.hypot(rel[0], rel[1])) if touched else None,
                 "touchdown_tilt_deg": tilt if touched else None}
 
-    def task_success(self, metrics: dict[str, Any]) -> bool:
-        return bool(metrics["touchdown"] and metrics["touchdown_speed"] <= MAX_TOUCHDOWN_SPEED
-                    and metrics["touchdown_tilt_deg"] <= MAX_TOUCHDOWN_TILT_DEG
-                    and metrics["mean_tracking_error"] <= 0.30)
-
-    def success_so_far(self) -> bool:
-        return False  # only a touchdown makes a landing

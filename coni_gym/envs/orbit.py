@@ -25,10 +25,15 @@ class OrbitEnv(ConiEnv):
                  sim_profile: Any = "ideal", randomize: bool | dict[str, Any] | None = None,
                  max_episode_steps: int | None = None, render_mode: str | None = None,
                  **kwargs: Any) -> None:
-        task = OrbitTask(1, kwargs.get("g", 9.81), radius=radius, height=height, period=period,
-                         laps=laps)
+        task = self.build_task(1, kwargs.get("g", 9.81), randomize, radius=radius,
+                               height=height, period=period, laps=laps)
         super().__init__(task, target=target, target_kwargs=target_kwargs, noise=noise,
                          sim_profile=sim_profile, randomize=randomize,
                          max_episode_steps=max_episode_steps, render_mode=render_mode, **kwargs)
 
     plan_margin_s = 0.0  # whole laps
+
+    @staticmethod
+    def build_task(num_envs: int, g: float, randomize: Any = None, radius: float = 1.5,
+                   height: float = 1.5, period: float = 8.0, laps: int = 2) -> OrbitTask:
+        return OrbitTask(num_envs, g, radius=radius, height=height, period=period, laps=laps)

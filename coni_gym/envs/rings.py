@@ -25,11 +25,18 @@ class RingCrossingEnv(ConiEnv):
                  randomize: bool | dict[str, Any] | None = None,
                  max_episode_steps: int | None = None, render_mode: str | None = None,
                  max_vel: float = 1.0, max_acc: float = 1.5, **kwargs: Any) -> None:
-        task = RingTask(1, kwargs.get("g", 9.81), ring_distance=ring_distance,
-                        ring_height=ring_height, max_vel=max_vel, max_acc=max_acc)
+        task = self.build_task(1, kwargs.get("g", 9.81), randomize, ring_distance=ring_distance,
+                               ring_height=ring_height, max_vel=max_vel, max_acc=max_acc)
         super().__init__(task, target=target, target_kwargs=target_kwargs, noise=noise,
                          sim_profile=sim_profile, randomize=randomize,
                          max_episode_steps=max_episode_steps, render_mode=render_mode, **kwargs)
+
+    @staticmethod
+    def build_task(num_envs: int, g: float, randomize: Any = None, ring_distance: float = 1.0,
+                   ring_height: float = 0.8, max_vel: float = 1.0,
+                   max_acc: float = 1.5) -> RingTask:
+        return RingTask(num_envs, g, ring_distance=ring_distance, ring_height=ring_height,
+                        max_vel=max_vel, max_acc=max_acc)
 
     def task_info(self, info: dict[str, Any]) -> None:
         info["rings_passed"] = int(self.task.passed[0])
@@ -39,9 +46,3 @@ class RingCrossingEnv(ConiEnv):
         return {"rings_passed": int(self.task.passed[0]),
                 "ring_collision": bool(self.task.collided[0])}
 
-    def task_success(self, metrics: dict[str, Any]) -> bool:
-        return (not metrics["failed"] and metrics["rings_passed"] == 4
-                and not metrics["ring_collision"])
-
-    def success_so_far(self) -> bool:
-        return bool(self.task.passed[0] == 4 and not self.task.collided[0])

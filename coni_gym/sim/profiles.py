@@ -66,6 +66,25 @@ def make_sim_profile(sim_profile: str | dict[str, Any] | SimProfile | Path = "id
                      "a path to a YAML file, or a dict of SimProfile fields")
 
 
+N_GUST_MODES = 4
+
+
+def draw_gusts(profile: SimProfile, rng: np.random.Generator) -> np.ndarray:
+    """One episode's gust field ``(3, N_GUST_MODES, 3)``: per axis, modes of (amplitude,
+    angular frequency, phase). A sum of sinusoids with frequencies drawn from the spectrum of an
+    Ornstein-Uhlenbeck process of correlation time ``gust_tau`` and std ``gust_sigma``: a smooth
+    random wind, fixed by the env's own generator, so every env's gusts are its own."""
+    g = np.zeros((3, N_GUST_MODES, 3))
+    if profile.gust_sigma <= 0:
+        return g
+    # the OU spectrum is Lorentzian: omega = tan(pi u / 2) / tau for u ~ U(0, 1)
+    u = rng.uniform(0.0, 0.98, (3, N_GUST_MODES))
+    g[..., 0] = profile.gust_sigma * np.sqrt(2.0 / N_GUST_MODES)
+    g[..., 1] = np.tan(0.5 * np.pi * u) / profile.gust_tau
+    g[..., 2] = rng.uniform(0.0, 2.0 * np.pi, (3, N_GUST_MODES))
+    return g
+
+
 def draw_dynamics(profile: SimProfile, randomize: bool, rng: np.random.Generator,
                   ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """One env's drone parameters (``DRONE_PARAM_DIM``,), latencies (2,) and mean wind (3,)."""

@@ -25,7 +25,9 @@ from __future__ import annotations
 import math
 
 import numpy as np
-from numba import njit
+from numba import njit, prange
+
+from coni_gym._jit import batched
 
 DRONE_STATE_DIM = 14
 DRONE_PARAM_DIM = 9
@@ -39,83 +41,90 @@ def _lag(x0, cmd, tau, s):
     return cmd + (x0 - cmd) * math.exp(-s / tau)
 
 
-@njit(cache=True)
-def _deriv(vel, q, w, thrust, prm, g, dv, dq):
-    qw, qx, qy, qz = q[0], q[1], q[2], q[3]
-    # rotation matrix columns of q_WB
-    r00 = 1 - 2 * (qy * qy + qz * qz)
-    r01 = 2 * (qx * qy - qw * qz)
+@njit(cache=True, inline="always")
+def _deriv(vx, vy, vz, qw, qx, qy, qz, wx, wy, wz, thrust, dx, dy, dz, ux, uy, uz, g):
+    """Acceleration and quaternion rate (scalars, so everything stays in registers)."""
     r02 = 2 * (qx * qz + qw * qy)
-    r10 = 2 * (qx * qy + qw * qz)
-    r11 = 1 - 2 * (qx * qx + qz * qz)
     r12 = 2 * (qy * qz - qw * qx)
-    r20 = 2 * (qx * qz - qw * qy)
-    r21 = 2 * (qy * qz + qw * qx)
     r22 = 1 - 2 * (qx * qx + qy * qy)
-    dv[0] = r02 * thrust
-    dv[1] = r12 * thrust
-    dv[2] = r22 * thrust - g
-    dx, dy, dz = prm[P_DRAG], prm[P_DRAG + 1], prm[P_DRAG + 2]
+    ax = r02 * thrust
+    ay = r12 * thrust
+    az = r22 * thrust - g
     if dx != 0.0 or dy != 0.0 or dz != 0.0:
-        ax = vel[0] - prm[P_WIND]
-        ay = vel[1] - prm[P_WIND + 1]
-        az = vel[2] - prm[P_WIND + 2]
-        bx = dx * (r00 * ax + r10 * ay + r20 * az)
-        by = dy * (r01 * ax + r11 * ay + r21 * az)
-        bz = dz * (r02 * ax + r12 * ay + r22 * az)
-        dv[0] -= r00 * bx + r01 * by + r02 * bz
-        dv[1] -= r10 * bx + r11 * by + r12 * bz
-        dv[2] -= r20 * bx + r21 * by + r22 * bz
-    wx, wy, wz = w[0], w[1], w[2]
-    dq[0] = 0.5 * (-qx * wx - qy * wy - qz * wz)
-    dq[1] = 0.5 * (qw * wx + qy * wz - qz * wy)
-    dq[2] = 0.5 * (qw * wy - qx * wz + qz * wx)
-    dq[3] = 0.5 * (qw * wz + qx * wy - qy * wx)
+        r00 = 1 - 2 * (qy * qy + qz * qz)
+        r01 = 2 * (qx * qy - qw * qz)
+        r10 = 2 * (qx * qy + qw * qz)
+        r11 = 1 - 2 * (qx * qx + qz * qz)
+        r20 = 2 * (qx * qz - qw * qy)
+        r21 = 2 * (qy * qz + qw * qx)
+        # airspeed in body axes, linear drag there, back to W
+        ex, ey, ez = vx - ux, vy - uy, vz - uz
+        bx = dx * (r00 * ex + r10 * ey + r20 * ez)
+        by = dy * (r01 * ex + r11 * ey + r21 * ez)
+        bz = dz * (r02 * ex + r12 * ey + r22 * ez)
+        ax -= r00 * bx + r01 * by + r02 * bz
+        ay -= r10 * bx + r11 * by + r12 * bz
+        az -= r20 * bx + r21 * by + r22 * bz
+    return (ax, ay, az,
+            0.5 * (-qx * wx - qy * wy - qz * wz), 0.5 * (qw * wx + qy * wz - qz * wy),
+            0.5 * (qw * wy - qx * wz + qz * wx), 0.5 * (qw * wz + qx * wy - qy * wx))
 
 
-@njit(cache=True)
-def integrate_drones(state, cmd, prm, g, dt, n_sub):
-    """Advance every env's drone by ``dt`` under held commands ``cmd`` (B, 4), in place."""
+@batched
+def integrate_drones(state, cmd, prm, g, dt, n_sub, active):
+    """Advance every active env's drone by ``dt`` under held commands ``cmd`` (B, 4), in place."""
     h = dt / n_sub
-    vel = np.empty(3)
-    q = np.empty(4)
-    w = np.empty(3)
-    kv = np.empty((4, 3))
-    kq = np.empty((4, 4))
-    for b in range(state.shape[0]):
+    for b in prange(state.shape[0]):
+        if not active[b]:
+            continue
         s = state[b]
         p = prm[b]
-        tau_w, tau_t, gain = p[P_TAU_RATE], p[P_TAU_THRUST], p[P_THRUST_GAIN]
-        t_cmd = gain * cmd[b, 0]
+        tau_w, tau_t = p[P_TAU_RATE], p[P_TAU_THRUST]
+        t_cmd = p[P_THRUST_GAIN] * cmd[b, 0]
+        cx, cy, cz = cmd[b, 1], cmd[b, 2], cmd[b, 3]
+        dx, dy, dz = p[P_DRAG], p[P_DRAG + 1], p[P_DRAG + 2]
+        ux, uy, uz = p[P_WIND], p[P_WIND + 1], p[P_WIND + 2]
+        px, py, pz, vx, vy, vz = s[0], s[1], s[2], s[3], s[4], s[5]
+        qw, qx, qy, qz = s[6], s[7], s[8], s[9]
+        w0x, w0y, w0z, th0 = s[10], s[11], s[12], s[13]
         for _ in range(n_sub):
-            w0x, w0y, w0z, th0 = s[10], s[11], s[12], s[13]
-            for k in range(4):
-                c = 0.0 if k == 0 else (h if k == 3 else 0.5 * h)
-                for i in range(3):
-                    vel[i] = s[3 + i] + (c * kv[k - 1, i] if k > 0 else 0.0)
-                for i in range(4):
-                    q[i] = s[6 + i] + (c * kq[k - 1, i] if k > 0 else 0.0)
-                w[0] = _lag(w0x, cmd[b, 1], tau_w, c)
-                w[1] = _lag(w0y, cmd[b, 2], tau_w, c)
-                w[2] = _lag(w0z, cmd[b, 3], tau_w, c)
-                thrust = _lag(th0, t_cmd, tau_t, c)
-                _deriv(vel, q, w, thrust, p, g, kv[k], kq[k])
-            # position: integrate the velocity stages of the same RK4 step
-            v0 = s[3:6].copy()
-            for i in range(3):
-                s[i] += h * (v0[i] + h / 6.0 * (kv[0, i] + kv[1, i] + kv[2, i]))
-                s[3 + i] += h / 6.0 * (kv[0, i] + 2 * kv[1, i] + 2 * kv[2, i] + kv[3, i])
-            nrm = 0.0
-            for i in range(4):
-                s[6 + i] += h / 6.0 * (kq[0, i] + 2 * kq[1, i] + 2 * kq[2, i] + kq[3, i])
-                nrm += s[6 + i] * s[6 + i]
-            nrm = math.sqrt(nrm)
-            for i in range(4):
-                s[6 + i] /= nrm
-            s[10] = _lag(w0x, cmd[b, 1], tau_w, h)
-            s[11] = _lag(w0y, cmd[b, 2], tau_w, h)
-            s[12] = _lag(w0z, cmd[b, 3], tau_w, h)
-            s[13] = _lag(th0, t_cmd, tau_t, h)
+            # the lags solved exactly at the RK4 stage times 0, h/2, h
+            wxa, wya, wza, tha = (_lag(w0x, cx, tau_w, 0.0), _lag(w0y, cy, tau_w, 0.0),
+                                  _lag(w0z, cz, tau_w, 0.0), _lag(th0, t_cmd, tau_t, 0.0))
+            wxm, wym, wzm, thm = (_lag(w0x, cx, tau_w, 0.5 * h), _lag(w0y, cy, tau_w, 0.5 * h),
+                                  _lag(w0z, cz, tau_w, 0.5 * h), _lag(th0, t_cmd, tau_t, 0.5 * h))
+            wxe, wye, wze, the = (_lag(w0x, cx, tau_w, h), _lag(w0y, cy, tau_w, h),
+                                  _lag(w0z, cz, tau_w, h), _lag(th0, t_cmd, tau_t, h))
+            a1x, a1y, a1z, q1w, q1x, q1y, q1z = _deriv(
+                vx, vy, vz, qw, qx, qy, qz, wxa, wya, wza, tha, dx, dy, dz, ux, uy, uz, g)
+            hh = 0.5 * h
+            a2x, a2y, a2z, q2w, q2x, q2y, q2z = _deriv(
+                vx + hh * a1x, vy + hh * a1y, vz + hh * a1z, qw + hh * q1w, qx + hh * q1x,
+                qy + hh * q1y, qz + hh * q1z, wxm, wym, wzm, thm, dx, dy, dz, ux, uy, uz, g)
+            a3x, a3y, a3z, q3w, q3x, q3y, q3z = _deriv(
+                vx + hh * a2x, vy + hh * a2y, vz + hh * a2z, qw + hh * q2w, qx + hh * q2x,
+                qy + hh * q2y, qz + hh * q2z, wxm, wym, wzm, thm, dx, dy, dz, ux, uy, uz, g)
+            a4x, a4y, a4z, q4w, q4x, q4y, q4z = _deriv(
+                vx + h * a3x, vy + h * a3y, vz + h * a3z, qw + h * q3w, qx + h * q3x,
+                qy + h * q3y, qz + h * q3z, wxe, wye, wze, the, dx, dy, dz, ux, uy, uz, g)
+            # position: the RK4 stages of p' = v
+            h6 = h / 6.0
+            px += h * (vx + h6 * (a1x + a2x + a3x))
+            py += h * (vy + h6 * (a1y + a2y + a3y))
+            pz += h * (vz + h6 * (a1z + a2z + a3z))
+            vx += h6 * (a1x + 2 * a2x + 2 * a3x + a4x)
+            vy += h6 * (a1y + 2 * a2y + 2 * a3y + a4y)
+            vz += h6 * (a1z + 2 * a2z + 2 * a3z + a4z)
+            qw += h6 * (q1w + 2 * q2w + 2 * q3w + q4w)
+            qx += h6 * (q1x + 2 * q2x + 2 * q3x + q4x)
+            qy += h6 * (q1y + 2 * q2y + 2 * q3y + q4y)
+            qz += h6 * (q1z + 2 * q2z + 2 * q3z + q4z)
+            nrm = 1.0 / math.sqrt(qw * qw + qx * qx + qy * qy + qz * qz)
+            qw, qx, qy, qz = qw * nrm, qx * nrm, qy * nrm, qz * nrm
+            w0x, w0y, w0z, th0 = wxe, wye, wze, the
+        s[0], s[1], s[2], s[3], s[4], s[5] = px, py, pz, vx, vy, vz
+        s[6], s[7], s[8], s[9] = qw, qx, qy, qz
+        s[10], s[11], s[12], s[13] = w0x, w0y, w0z, th0
 
 
 def hover_state(pos: np.ndarray, g: float) -> np.ndarray:

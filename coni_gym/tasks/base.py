@@ -39,6 +39,11 @@ class Task:
         for b in range(self.num_envs):
             out[b] = self.reference(np.array([t[b]]), b)[0]
 
+    def success(self, envs: np.ndarray, failed: np.ndarray, term: np.ndarray,
+                core) -> np.ndarray:  # noqa: ANN001 - SimCore
+        """Episode success of ``envs`` ending now: not failed, by default."""
+        return ~failed
+
     def events(self, core, active: np.ndarray) -> None:  # noqa: ANN001 - SimCore
         """Task events after a step (may set terminations and reward terms); none here."""
 
@@ -57,6 +62,20 @@ class Task:
 
     def reset_env(self, env: int, rng: np.random.Generator) -> None:
         """Per-episode draws (e.g. randomised range); nothing by default."""
+
+    #: True when reset_env does something (draws or counters); False skips the per-env loop
+    resets_per_env: bool = False
+
+    def reset_envs(self, envs: np.ndarray, rngs: list[np.random.Generator]) -> None:
+        """:meth:`reset_env` for several envs."""
+        if self.resets_per_env:
+            for b, rng in zip(envs, rngs, strict=True):
+                self.reset_env(int(b), rng)
+
+    def reference_at(self, envs: np.ndarray, t: np.ndarray) -> np.ndarray:
+        """References ``(len(envs), 10)`` of the given envs at their times ``t``."""
+        return np.stack([self.reference(np.array([ti]), int(b))[0]
+                         for b, ti in zip(envs, t, strict=True)])
 
     def duration(self, env: int = 0) -> float | None:
         """Length of the reference (s), or None when it holds forever."""

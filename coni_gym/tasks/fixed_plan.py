@@ -88,5 +88,11 @@ class FixedPlanTask(Task):
         x, u = self._window(t + dt * np.arange(n + 1), env)
         return x, u[:-1]
 
+    def reference_at(self, envs: np.ndarray, t: np.ndarray) -> np.ndarray:
+        out = np.empty((len(envs), REF_DIM))
+        plan_now(self.kind, self.breaks[envs], self.coeffs[envs], self.circle[envs], self.yaw,
+                 self.g, np.ascontiguousarray(t, dtype=float), out)
+        return out
+
     def reference_now(self, t: np.ndarray, out: np.ndarray) -> None:
         plan_now(self.kind, self.breaks, self.coeffs, self.circle, self.yaw, self.g, t, out)

@@ -27,10 +27,16 @@ class HoverTask(Task):
         self.r = np.full(num_envs, float(r))
         self.z = np.full(num_envs, float(z))
         self.r_range = r_range
+        self.resets_per_env = r_range is not None
 
     def reset_env(self, env: int, rng: np.random.Generator) -> None:
         if self.r_range is not None:
             self.r[env] = rng.uniform(*self.r_range)
+
+    def reference_at(self, envs: np.ndarray, t: np.ndarray) -> np.ndarray:
+        x = np.zeros((len(envs), REF_DIM))
+        x[:, 0], x[:, 2], x[:, 6] = -self.r[envs], self.z[envs], 1.0
+        return x
 
     def reference(self, t: np.ndarray, env: int | np.ndarray = 0) -> np.ndarray:
         x = np.zeros((np.size(t), REF_DIM))

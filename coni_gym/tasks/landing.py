@@ -43,6 +43,7 @@ class LandingTask(FixedPlanTask):
             raise ValueError(f"Landing: 'z0' must be above the pad (> 0.14 m), got {z0!r}")
         self.r = np.full(num_envs, float(r))
         self.z0, self.r_range = float(z0), r_range
+        self.resets_per_env = r_range is not None
         self.max_vel, self.max_acc, self.touchdown_speed = max_vel, max_acc, touchdown_speed
         self.success_bonus = success_bonus
         traj = self._plan(float(r))
@@ -60,6 +61,13 @@ class LandingTask(FixedPlanTask):
 
     def duration(self, env: int = 0) -> float:
         return float(self.breaks[env, -1])
+
+    def success(self, envs: np.ndarray, failed: np.ndarray, term: np.ndarray,
+                core) -> np.ndarray:  # noqa: ANN001
+        """Touchdown on the pad, slow and level enough, and the plan tracked (not failed)."""
+        from coni_gym.envs.core import TERM_TOUCHDOWN
+
+        return ~failed & (term == TERM_TOUCHDOWN) & touchdown_ok(core.rel[envs])
 
     def events(self, core, active: np.ndarray) -> None:  # noqa: ANN001
         """A touchdown is a success when slow and level enough: bonus; otherwise a crash."""

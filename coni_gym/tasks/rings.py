@@ -90,12 +90,18 @@ class RingTask(FixedPlanTask):
     def duration(self, env: int = 0) -> float:
         return float(self.breaks[env, -1])
 
-    def reset_env(self, env: int, rng: np.random.Generator) -> None:
-        self.next_ring[env] = 0
-        self.passed[env] = 0
-        self.collided[env] = False
-        p0 = self.reference(np.zeros(1), env)[0, 0:3]
-        self.prev_side[env] = np.einsum("jk,jk->j", p0 - self.centres[env], self.normals[env])
+    def reset_envs(self, envs: np.ndarray, rngs: list[np.random.Generator]) -> None:
+        self.next_ring[envs] = 0
+        self.passed[envs] = 0
+        self.collided[envs] = False
+        p0 = self.reference_at(envs, np.zeros(len(envs)))[:, None, 0:3]
+        self.prev_side[envs] = np.einsum("bjk,bjk->bj", p0 - self.centres[envs],
+                                         self.normals[envs])
+
+    def success(self, envs: np.ndarray, failed: np.ndarray, term: np.ndarray,
+                core) -> np.ndarray:  # noqa: ANN001
+        """All four rings passed in order, no rim contact, not failed."""
+        return ~failed & (self.passed[envs] == 4) & ~self.collided[envs]
 
     def events(self, core, active: np.ndarray) -> None:  # noqa: ANN001
         from coni_gym.envs.core import (
