@@ -37,7 +37,8 @@ def build_parser() -> argparse.ArgumentParser:
 
     e = sub.add_parser("eval", help="run an agent on a task and report the paper's metrics")
     e.add_argument("--task", default="hover", choices=TASK_NAMES)
-    e.add_argument("--agent", default="cascaded", choices=AGENT_NAMES)
+    e.add_argument("--agent", default="cascaded", type=_agent_name,
+                   help=f"one of {', '.join(AGENT_NAMES)}, or a path to an SB3 model.zip")
     e.add_argument("--target", default="circle", choices=[n for n in PROFILE_NAMES
                                                           if n != "scripted"])
     e.add_argument("--r", type=_finite, default=None, help="range r (m); task default if unset")
@@ -59,6 +60,31 @@ def build_parser() -> argparse.ArgumentParser:
     v.add_argument("--png", metavar="OUT.png", default=None,
                    help="no viewer: draw both views from the recording's data into a PNG")
     v.add_argument("--step", type=int, default=None, help="with --png: the step to draw")
+
+    tr = sub.add_parser("train", help="train a Stable-Baselines3 policy on a task")
+    tr.add_argument("--algo", default="ppo", choices=["ppo", "sac", "td3"])
+    tr.add_argument("--task", default="hover", choices=TASK_NAMES)
+    tr.add_argument("--config", default=None,
+                    help="YAML (default: configs/rl/<algo>_<task>.yaml when it exists)")
+    tr.add_argument("--timesteps", type=_positive_int, default=None)
+    tr.add_argument("--seed", type=int, default=None)
+    tr.add_argument("--num-envs", type=_positive_int, default=None)
+    tr.add_argument("--out", required=True, help="output directory")
+    tr.add_argument("--json", action="store_true")
+
+    sw = sub.add_parser("sweep", help="run (or resume) a parameter sweep on Ray")
+    sw.add_argument("config", help="a sweep YAML, e.g. configs/sweeps/fixed_point_coarse.yaml")
+    sw.add_argument("--out", required=True, help="results directory (Parquet parts)")
+    sw.add_argument("--address", default=None,
+                    help="an existing Ray cluster (default: a local Ray instance)")
+    sw.add_argument("--num-cpus", type=_positive_int, default=None,
+                    help="local Ray: worker processes (default: all cores)")
+    sw.add_argument("--json", action="store_true")
+
+    pl = sub.add_parser("plot", help="the paper's Figs. 4-7 from a sweep's results")
+    pl.add_argument("results", help="a sweep's output directory")
+    pl.add_argument("--out", default=None, help="where the PNGs go (default: RESULTS/figures)")
+    pl.add_argument("--json", action="store_true")
 
     b = sub.add_parser("bench", help="benchmarks (throughput)")
     bsub = b.add_subparsers(dest="what", required=True)
@@ -124,6 +150,28 @@ def _print_summary(res: dict[str, Any]) -> None:
         print(f"solve time median {s['median']:.3f} ms, p99 {s['p99']:.3f} ms")
 
 
+def _agent_name(s: str) -> str:
+    from agents import AGENT_NAMES
+
+    if s in AGENT_NAMES or s.endswith(".zip"):
+        return s
+    raise argparse.ArgumentTypeError(f"unknown agent {s!r}; choose from "
+                                     f"{', '.join(AGENT_NAMES)} or a path to an SB3 model.zip")
+
+
+def _train(args: argparse.Namespace) -> dict[str, Any]:
+    from coni_gym.config import config_dir
+    from coni_gym.rl.train import load_train_config, train
+
+    path = args.config
+    if path is None:
+        default = config_dir() / "rl" / f"{args.algo}_{args.task}.yaml"
+        path = default if default.exists() else None
+    cfg = load_train_config(path, algo=args.algo, task=args.task, timesteps=args.timesteps,
+                            seed=args.seed, num_envs=args.num_envs)
+    return train(cfg, args.out, progress=True)
+
+
 def _view(args: argparse.Namespace) -> int:
     import shutil
     import subprocess
@@ -171,6 +219,28 @@ def main(argv: list[str] | None = None) -> int:
                         print(f"plot: {f}")
             elif args.command == "view":
                 return _view(args)
+            elif args.command == "sweep":
+                from coni_gym.experiments.sweep import load_sweep, run_sweep
+
+                res = run_sweep(load_sweep(args.config), args.out, address=args.address,
+                                num_cpus=args.num_cpus)
+                if not as_json:
+                    print(f"{res['episodes_run']} episodes run, {res['episodes_skipped']} "
+                          f"already done, in {res['wall_s']:.1f} s -> {res['out']}")
+            elif args.command == "plot":
+                from coni_gym.experiments.figures import plot_sweep
+
+                res = plot_sweep(args.results, args.out)
+                if not as_json:
+                    for f in res["figures"]:
+                        print(f"wrote {f}")
+            elif args.command == "train":
+                res = _train(args)
+                if not as_json:
+                    print(f"trained {res['algo']} on {res['task']}: {res['timesteps']:,} steps in "
+                          f"{res['wall_time_s'] / 60:.1f} min ({res['steps_per_s']:,.0f} steps/s);"
+                          f" final eval error {res['final']['mean_tracking_error_true']:.3f} m "
+                          f"-> {args.out}")
             elif args.command == "bench" and args.what == "env":
                 from coni_gym.bench import bench_env
 

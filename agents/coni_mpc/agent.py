@@ -99,26 +99,22 @@ class ConiMPC:
         s = self.solver
         t = float(info["t"]) if info is not None and "t" in info else self.stats["steps"] * \
             self.control_dt
-        x0 = s.x0
-        x0[0:10] = obs[_REL]
-        imu = np.asarray(obs[_IMU], dtype=float)
         status = 0
-        if not (math.isfinite(x0.sum()) and math.isfinite(imu.sum())):
+        try:
+            ok = self._prepare(obs, info, t)  # x0, p, x_ref, u_ref of the solver
+        except Exception:  # noqa: BLE001 - act never raises mid-episode
+            ok = False
+        if not ok:
             status = 20
         else:
-            x0[6:10] /= math.sqrt(x0[6] ** 2 + x0[7] ** 2 + x0[8] ** 2 + x0[9] ** 2)
-            if self.nx > 10:  # the paper's 19 states: Omega, beta (= 0), a_imu
-                x0[10:13], x0[13:16], x0[16:19] = imu[3:6], 0.0, imu[0:3]
-            s.p[:] = imu
-            self._fill_reference(t, imu)
             if not self._started:
-                s.reset(x0, self.u_hover)
+                s.reset(s.x0, self.u_hover)
             try:
                 status = s.step(0.0 if not self._started else self.control_dt /
                                 self.config.dt, self.config.sqp_iterations)
             except Exception:  # noqa: BLE001 - act never raises mid-episode
                 status = 22
-        solve_ms = float(s.stats[2]) * 1e3
+        solve_ms = float(s.stats[2]) * 1e3 if status != 20 else 0.0
         if status == 0 and solve_ms > self.config.time_budget_ms:
             status = 21
         if status == 21:
@@ -131,7 +127,27 @@ class ConiMPC:
         action = (u - self._a_offset) * self._a_scale
         action[0] -= 1.0
         np.clip(action, -1.0, 1.0, out=action)
-        st = self.stats
+        self._count(status, solve_ms, t_start)
+        return action.astype(np.float32)
+
+    def _prepare(self, obs: np.ndarray, info: dict[str, Any] | None, t: float) -> bool:
+        """Fill the solver's x0, parameters and reference window from onboard measurements;
+        False when a measurement is not finite."""
+        s = self.solver
+        x0 = s.x0
+        x0[0:10] = obs[_REL]
+        imu = np.asarray(obs[_IMU], dtype=float)
+        if not (math.isfinite(x0.sum()) and math.isfinite(imu.sum())):
+            return False
+        x0[6:10] /= math.sqrt(x0[6] ** 2 + x0[7] ** 2 + x0[8] ** 2 + x0[9] ** 2)
+        if self.nx > 10:  # the paper's 19 states: Omega, beta (= 0), a_imu
+            x0[10:13], x0[13:16], x0[16:19] = imu[3:6], 0.0, imu[0:3]
+        s.p[:] = imu
+        self._fill_reference(t, imu)
+        return True
+
+    def _count(self, status: int, solve_ms: float, t_start: float) -> None:
+        s, st = self.solver, self.stats
         st["steps"] += 1
         st["status"] = STATUS_NAMES.get(status, str(status))
         st["last_solve_ms"] = solve_ms
@@ -147,7 +163,6 @@ class ConiMPC:
         step_ms = (time.perf_counter() - t_start) * 1e3
         st["last_step_ms"] = step_ms
         self._step_ms.append(step_ms)
-        return action.astype(np.float32)
 
     # -- helpers -----------------------------------------------------------------------------
     def _fill_reference(self, t: float, imu: np.ndarray) -> None:

@@ -1,0 +1,1 @@
+"""Experiments: (r, v, omega) sweeps on Ray and the paper's figures."""

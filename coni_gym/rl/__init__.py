@@ -1,0 +1,1 @@
+"""Reinforcement learning with Stable-Baselines3 (the ``rl`` extra): features, adapter, training."""

@@ -1,0 +1,210 @@
+"""Train a Stable-Baselines3 policy on a coni-gym task (PPO on the native batched env; SAC and
+TD3 on a few envs). Readable in one sitting: config -> env -> model -> callbacks -> learn -> save.
+
+    coni-gym train --algo ppo --task hover --config configs/rl/ppo_hover.yaml --out runs/ppo
+
+Writes ``model.zip`` (the final policy), ``best_model.zip`` (lowest true tracking error on the
+evaluation set), ``config.yaml`` (the exact configuration), ``curve.json`` and ``curve.png``
+(the learning curve on the paper's metrics), ``summary.json`` (wall time, steps/s, results) and
+TensorBoard logs under ``tb/``.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import inspect
+import json
+import sys
+import time
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+import yaml
+
+from coni_gym.config import from_dict, load_yaml
+
+ALGOS = ("ppo", "sac", "td3")
+TASK_ENVS = {"hover": "HoverPointEnv", "landing": "LandingEnv", "orbit": "OrbitEnv",
+             "rings": "RingCrossingEnv"}
+
+
+@dataclass
+class EvalConfig:
+    every_steps: int = 200_000
+    #: (r, v, omega) configurations of the evaluation set (circle target, paper noise)
+    configs: list[tuple[float, float, float]] = field(
+        default_factory=lambda: [(1.0, 1.0, 0.5), (1.0, 1.5, 1.0)])
+    episodes: int = 1
+    seed: int = 10_000
+    max_episode_steps: int | None = None
+
+
+@dataclass
+class TrainConfig:
+    algo: str = "ppo"
+    task: str = "hover"
+    timesteps: int = 1_000_000
+    seed: int = 0
+    num_envs: int = 32
+    env: dict[str, Any] = field(default_factory=dict)  # keyword args of the env
+    action_scale: float = 0.5
+    algo_kwargs: dict[str, Any] = field(default_factory=dict)
+    policy_kwargs: dict[str, Any] = field(default_factory=dict)
+    eval: EvalConfig = field(default_factory=EvalConfig)
+    torch_threads: int = 1
+
+    def validate(self) -> None:
+        if self.algo not in ALGOS:
+            raise ValueError(f"algo must be one of {ALGOS}, got {self.algo!r}")
+        if self.task not in TASK_ENVS:
+            raise ValueError(f"task must be one of {tuple(TASK_ENVS)}, got {self.task!r}")
+        if self.timesteps < 1 or self.num_envs < 1 or self.torch_threads < 1:
+            raise ValueError("timesteps, num_envs and torch_threads must be >= 1")
+        algo_cls = _algo_class(self.algo)
+        valid = set(inspect.signature(algo_cls.__init__).parameters) - {
+            "self", "policy", "env", "seed", "policy_kwargs", "tensorboard_log", "verbose"}
+        bad = sorted(set(self.algo_kwargs) - valid)
+        if bad:
+            raise ValueError(f"algo_kwargs: unknown key(s) {bad} for {algo_cls.__name__}; "
+                             f"valid: {sorted(valid)}")
+
+
+def _algo_class(algo: str) -> type:
+    import stable_baselines3 as sb3
+
+    return {"ppo": sb3.PPO, "sac": sb3.SAC, "td3": sb3.TD3}[algo]
+
+
+def load_train_config(path: str | Path | None, **overrides: Any) -> TrainConfig:
+    data = load_yaml(path) if path else {}
+    data.update({k: v for k, v in overrides.items() if v is not None})
+    return from_dict(TrainConfig, data, where=str(path or "train config"))
+
+
+def _env_cls(task: str) -> type:
+    import coni_gym.envs as envs
+
+    return getattr(envs, TASK_ENVS[task])
+
+
+def evaluate_policy_metrics(model: Any, cfg: TrainConfig) -> dict[str, Any]:
+    """The paper's metrics of the deterministic policy on the fixed evaluation set."""
+    from agents.sb3_policy import SB3Policy
+    from coni_gym.evaluation import make_env, run_episode
+
+    rows = []
+    for r, v, om in cfg.eval.configs:
+        kw = {k: val for k, val in cfg.env.items() if k not in ("randomize", "target_kwargs")}
+        if cfg.eval.max_episode_steps:
+            kw["max_episode_steps"] = cfg.eval.max_episode_steps
+        env = make_env(cfg.task, r=r, target_kwargs={"v": v, "omega": om}, **kw)
+        agent = SB3Policy(model, action_scale=cfg.action_scale,
+                          hover_action=env.unwrapped.core.hover_action, g=env.unwrapped.core.g)
+        for k in range(cfg.eval.episodes):
+            m = run_episode(env, agent, seed=cfg.eval.seed + k)
+            rows.append({"r": r, "v": v, "omega": om, **{key: m[key] for key in (
+                "mean_tracking_error", "mean_tracking_error_true", "failed", "success")}})
+    return {"configs": rows,
+            "mean_tracking_error_true": float(np.mean([x["mean_tracking_error_true"]
+                                                       for x in rows])),
+            "success_rate": float(np.mean([x["success"] for x in rows]))}
+
+
+def train(cfg: TrainConfig, out: str | Path, progress: bool = True) -> dict[str, Any]:
+    import torch
+    from stable_baselines3.common.callbacks import BaseCallback
+    from tqdm import tqdm
+
+    from coni_gym.rl.sb3 import SB3VecEnv
+
+    out = Path(out)
+    out.mkdir(parents=True, exist_ok=True)
+    torch.set_num_threads(cfg.torch_threads)  # one thread is ~10x faster for small MLPs here
+    torch.manual_seed(cfg.seed)
+    venv = SB3VecEnv(_env_cls(cfg.task), cfg.num_envs, action_scale=cfg.action_scale,
+                     seed=cfg.seed, **cfg.env)
+    model = _algo_class(cfg.algo)("MlpPolicy", venv, seed=cfg.seed, verbose=0,
+                                  tensorboard_log=str(out / "tb"),
+                                  policy_kwargs=dict(cfg.policy_kwargs) or None,
+                                  **cfg.algo_kwargs)
+    (out / "config.yaml").write_text(yaml.safe_dump(dataclasses.asdict(cfg), sort_keys=False))
+    curve: list[dict[str, Any]] = []
+    best = {"error": np.inf}
+    t_start = time.perf_counter()
+
+    class Monitor(BaseCallback):
+        """Progress bar, periodic evaluation on the paper's metrics, best checkpoint."""
+
+        def _on_training_start(self) -> None:
+            self.bar = tqdm(total=cfg.timesteps, unit="step", file=sys.stderr,
+                            disable=not progress, desc=f"{cfg.algo} {cfg.task}")
+            self.next_eval = cfg.eval.every_steps
+            self.last = 0
+
+        def _on_step(self) -> bool:
+            n = self.num_timesteps
+            self.bar.update(n - self.last)
+            self.last = n
+            if n >= self.next_eval:
+                self.next_eval += cfg.eval.every_steps
+                self._evaluate(n)
+            return True
+
+        def _evaluate(self, n: int) -> None:
+            res = evaluate_policy_metrics(self.model, cfg)
+            wall = time.perf_counter() - t_start
+            curve.append({"timesteps": n, "wall_s": wall, **{k: res[k] for k in (
+                "mean_tracking_error_true", "success_rate")}, "configs": res["configs"]})
+            self.logger.record("eval/mean_tracking_error_true", res["mean_tracking_error_true"])
+            self.logger.record("eval/success_rate", res["success_rate"])
+            self.bar.set_postfix(err=f"{res['mean_tracking_error_true']:.3f}",
+                                 ok=f"{res['success_rate']:.2f}")
+            if res["mean_tracking_error_true"] < best["error"] and res["success_rate"] >= \
+                    best.get("success", 0.0):
+                best.update(error=res["mean_tracking_error_true"], success=res["success_rate"],
+                            timesteps=n)
+                self.model.save(out / "best_model.zip")
+
+        def _on_training_end(self) -> None:
+            self.bar.close()
+
+    monitor = Monitor()
+    model.learn(cfg.timesteps, callback=monitor, tb_log_name=cfg.algo)
+    wall = time.perf_counter() - t_start
+    model.save(out / "model.zip")
+    monitor._evaluate(model.num_timesteps)  # the final policy on the same evaluation set
+    summary = {"algo": cfg.algo, "task": cfg.task, "seed": cfg.seed,
+               "timesteps": int(model.num_timesteps), "wall_time_s": wall,
+               "steps_per_s": model.num_timesteps / wall, "best": best, "final": curve[-1]}
+    (out / "curve.json").write_text(json.dumps(curve, indent=1))
+    (out / "summary.json").write_text(json.dumps(summary, indent=1, default=float))
+    plot_curve(curve, out / "curve.png", f"{cfg.algo.upper()} on {cfg.task}")
+    venv.close()
+    return summary
+
+
+def plot_curve(curve: list[dict[str, Any]], path: Path, title: str) -> None:
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    fig, ax = plt.subplots(figsize=(7, 4))
+    wall = [c["wall_s"] / 60 for c in curve]
+    ax.plot(wall, [c["mean_tracking_error_true"] for c in curve], "o-",
+            label="mean true tracking error (eval set)")
+    ax.set_xlabel("training wall time [min]")
+    ax.set_ylabel("error [m]")
+    ax.set_yscale("log")
+    ax2 = ax.twinx()
+    ax2.plot(wall, [c["success_rate"] for c in curve], "s--", color="C1", label="success rate")
+    ax2.set_ylim(-0.05, 1.05)
+    ax2.set_ylabel("success rate")
+    ax.set_title(title)
+    lines = ax.get_legend_handles_labels()[0] + ax2.get_legend_handles_labels()[0]
+    ax.legend(lines, [h.get_label() for h in lines], fontsize=8, loc="upper right")
+    fig.tight_layout()
+    fig.savefig(path, dpi=110)
+    plt.close(fig)
