@@ -44,3 +44,11 @@ class Batched:
 
 def batched(fn: Callable) -> Batched:
     return Batched(fn)
+
+
+@njit(cache=True, inline="always")
+def quat_rot(qw, qx, qy, qz):
+    """Rotation matrix entries (row-major r00 .. r22) of a unit quaternion, as scalars."""
+    return (1 - 2 * (qy * qy + qz * qz), 2 * (qx * qy - qw * qz), 2 * (qx * qz + qw * qy),
+            2 * (qx * qy + qw * qz), 1 - 2 * (qx * qx + qz * qz), 2 * (qy * qz - qw * qx),
+            2 * (qx * qz - qw * qy), 2 * (qy * qz + qw * qx), 1 - 2 * (qx * qx + qy * qy))

@@ -281,7 +281,7 @@ def main(argv: list[str] | None = None) -> int:
             if as_json:
                 out.write(json.dumps(res) + "\n")
                 out.flush()
-    except (ValueError, TypeError) as err:
+    except (ValueError, TypeError, FileNotFoundError) as err:
         print(f"coni-gym: error: {err}", file=sys.stderr)
         return 2
     return 0

@@ -23,7 +23,7 @@ from typing import Any
 import numpy as np
 from numba import njit, prange
 
-from coni_gym._jit import batched
+from coni_gym._jit import batched, quat_rot
 
 #: layout of one measurement row: rel(10) = p, v, q_NB; imu(6) = acc, gyro
 MEAS_DIM = 16
@@ -83,16 +83,8 @@ def relative_truth(drone, tgt, g, rel, imu):
         d = drone[b]
         t = tgt[b]
         nw, nx, ny, nz = t[9], t[10], t[11], t[12]
-        # R_WN columns; p = R_WN^T (t_B - t_N)
-        r00 = 1 - 2 * (ny * ny + nz * nz)
-        r01 = 2 * (nx * ny - nw * nz)
-        r02 = 2 * (nx * nz + nw * ny)
-        r10 = 2 * (nx * ny + nw * nz)
-        r11 = 1 - 2 * (nx * nx + nz * nz)
-        r12 = 2 * (ny * nz - nw * nx)
-        r20 = 2 * (nx * nz - nw * ny)
-        r21 = 2 * (ny * nz + nw * nx)
-        r22 = 1 - 2 * (nx * nx + ny * ny)
+        # R_WN; p = R_WN^T (t_B - t_N)
+        r00, r01, r02, r10, r11, r12, r20, r21, r22 = quat_rot(nw, nx, ny, nz)
         dx, dy, dz = d[0] - t[0], d[1] - t[1], d[2] - t[2]
         ux, uy, uz = d[3] - t[3], d[4] - t[4], d[5] - t[5]
         px = r00 * dx + r10 * dy + r20 * dz

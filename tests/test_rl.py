@@ -98,3 +98,13 @@ def test_off_policy_algorithms_run(tmp_path, algo):
                                   "max_episode_steps": 30})
     summary = train(cfg, tmp_path / algo, progress=False)
     assert (tmp_path / algo / "model.zip").exists() and summary["steps_per_s"] > 0
+
+
+@pytest.mark.parametrize("task", ["hover", "landing"])
+def test_shipped_checkpoints_load_and_act(task):
+    env = make_env(task, max_episode_steps=50)
+    agent = make_agent("ppo", env)
+    obs, info = env.reset(seed=0)
+    a = agent.act(obs, info)
+    assert a.shape == (4,) and np.all(np.abs(a) <= 1)
+    assert (SB3Policy.for_env(env).act(obs, info) == a).all()

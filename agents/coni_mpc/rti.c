@@ -157,6 +157,19 @@ void *rti_create(const double *Qd, const double *Rd, const double *umin, const d
   return s;
 }
 
+/* Gradient of the state cost at a node, the quaternion reference taken in the guess's
+ * hemisphere (q and -q are one attitude). */
+static void state_gradient(const rti_t *s, const double *xk, const double *xr, double *q) {
+  int i;
+  double dot = 0.0, sgn;
+  for (i = NQ_START; i < NQ_START + 4; i++) dot += xk[i] * xr[i];
+  sgn = dot < 0.0 ? -1.0 : 1.0;
+  for (i = 0; i < NX; i++) {
+    double ref = (i >= NQ_START && i < NQ_START + 4) ? sgn * xr[i] : xr[i];
+    q[i] = s->Qd[i] * (xk[i] - ref);
+  }
+}
+
 /* Shift the guess by `frac` of an interval by linear interpolation between nodes. */
 static void shift_guess(rti_t *s, double frac) {
   int k, i, N = s->N;
@@ -225,28 +238,12 @@ int rti_step(void *h, const double *x0, const double *xref, const double *uref, 
       d_ocp_qp_set_lbu(k, s->lbu, &s->qp);
       d_ocp_qp_set_ubu(k, s->ubu, &s->qp);
       if (k > 0) {
-        const double *xr = xref + k * NX;
-        double dot = 0.0, sgn;
-        for (i = NQ_START; i < NQ_START + 4; i++) dot += xk[i] * xr[i];
-        sgn = dot < 0.0 ? -1.0 : 1.0; /* q and -q are one attitude */
-        for (i = 0; i < NX; i++) {
-          double ref = (i >= NQ_START && i < NQ_START + 4) ? sgn * xr[i] : xr[i];
-          s->q[i] = s->Qd[i] * (xk[i] - ref);
-        }
+        state_gradient(s, xk, xref + k * NX, s->q);
         d_ocp_qp_set_q(k, s->q, &s->qp);
       }
     }
-    {
-      const double *xk = s->X + N * NX, *xr = xref + N * NX;
-      double dot = 0.0, sgn;
-      for (i = NQ_START; i < NQ_START + 4; i++) dot += xk[i] * xr[i];
-      sgn = dot < 0.0 ? -1.0 : 1.0;
-      for (i = 0; i < NX; i++) {
-        double ref = (i >= NQ_START && i < NQ_START + 4) ? sgn * xr[i] : xr[i];
-        s->q[i] = s->Qd[i] * (xk[i] - ref);
-      }
-      d_ocp_qp_set_q(N, s->q, &s->qp);
-    }
+    state_gradient(s, s->X + N * NX, xref + N * NX, s->q);
+    d_ocp_qp_set_q(N, s->q, &s->qp);
     d_ocp_qp_ipm_solve(&s->qp, &s->sol, &s->ipm_arg, &s->ws);
     d_ocp_qp_ipm_get_status(&s->ws, &status);
     d_ocp_qp_ipm_get_iter(&s->ws, &iters);

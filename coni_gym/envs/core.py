@@ -20,7 +20,7 @@ import numpy as np
 from numba import njit, prange
 
 from coni_gym import geometry as geo
-from coni_gym._jit import batched
+from coni_gym._jit import batched, quat_rot
 from coni_gym.sensors import MEAS_DIM, N_NOISE, RING_LEN, make_noise, relative_truth, sense
 from coni_gym.sim.profiles import N_GUST_MODES, draw_dynamics, draw_gusts, make_sim_profile
 from coni_gym.sim.quadrotor import (
@@ -120,16 +120,7 @@ def place_drones(tgt, ref, dprm, g, drone, active):
         t = tgt[b]
         nw, nx, ny, nz = t[9], t[10], t[11], t[12]
         px, py, pz = ref[b, 0], ref[b, 1], ref[b, 2]
-        # R_WN p
-        r00 = 1 - 2 * (ny * ny + nz * nz)
-        r01 = 2 * (nx * ny - nw * nz)
-        r02 = 2 * (nx * nz + nw * ny)
-        r10 = 2 * (nx * ny + nw * nz)
-        r11 = 1 - 2 * (nx * nx + nz * nz)
-        r12 = 2 * (ny * nz - nw * nx)
-        r20 = 2 * (nx * nz - nw * ny)
-        r21 = 2 * (ny * nz + nw * nx)
-        r22 = 1 - 2 * (nx * nx + ny * ny)
+        r00, r01, r02, r10, r11, r12, r20, r21, r22 = quat_rot(nw, nx, ny, nz)  # R_WN
         drone[b, 0] = t[0] + r00 * px + r01 * py + r02 * pz
         drone[b, 1] = t[1] + r10 * px + r11 * py + r12 * pz
         drone[b, 2] = t[2] + r20 * px + r21 * py + r22 * pz

@@ -54,12 +54,18 @@ class TrainConfig:
     policy_kwargs: dict[str, Any] = field(default_factory=dict)
     eval: EvalConfig = field(default_factory=EvalConfig)
     torch_threads: int = 1
+    #: "constant", or "linear": the learning rate falls linearly to zero over the run
+    lr_schedule: str = "constant"
+    #: stop when this much wall time has passed (the best checkpoint is kept); None: no limit
+    max_wall_minutes: float | None = None
 
     def validate(self) -> None:
         if self.algo not in ALGOS:
             raise ValueError(f"algo must be one of {ALGOS}, got {self.algo!r}")
         if self.task not in TASK_ENVS:
             raise ValueError(f"task must be one of {tuple(TASK_ENVS)}, got {self.task!r}")
+        if self.lr_schedule not in ("constant", "linear"):
+            raise ValueError(f"lr_schedule must be 'constant' or 'linear', got {self.lr_schedule!r}")
         if self.timesteps < 1 or self.num_envs < 1 or self.torch_threads < 1:
             raise ValueError("timesteps, num_envs and torch_threads must be >= 1")
         algo_cls = _algo_class(self.algo)
@@ -125,10 +131,13 @@ def train(cfg: TrainConfig, out: str | Path, progress: bool = True) -> dict[str,
     torch.manual_seed(cfg.seed)
     venv = SB3VecEnv(_env_cls(cfg.task), cfg.num_envs, action_scale=cfg.action_scale,
                      seed=cfg.seed, **cfg.env)
+    algo_kwargs = dict(cfg.algo_kwargs)
+    if cfg.lr_schedule == "linear":  # SB3 passes the remaining progress, 1 -> 0
+        lr0 = float(algo_kwargs.get("learning_rate", 3e-4))
+        algo_kwargs["learning_rate"] = lambda progress: lr0 * progress
     model = _algo_class(cfg.algo)("MlpPolicy", venv, seed=cfg.seed, verbose=0,
                                   tensorboard_log=str(out / "tb"),
-                                  policy_kwargs=dict(cfg.policy_kwargs) or None,
-                                  **cfg.algo_kwargs)
+                                  policy_kwargs=dict(cfg.policy_kwargs) or None, **algo_kwargs)
     (out / "config.yaml").write_text(yaml.safe_dump(dataclasses.asdict(cfg), sort_keys=False))
     curve: list[dict[str, Any]] = []
     best = {"error": np.inf}
@@ -150,6 +159,8 @@ def train(cfg: TrainConfig, out: str | Path, progress: bool = True) -> dict[str,
             if n >= self.next_eval:
                 self.next_eval += cfg.eval.every_steps
                 self._evaluate(n)
+            if cfg.max_wall_minutes and time.perf_counter() - t_start > 60 * cfg.max_wall_minutes:
+                return False  # the wall-time budget is spent
             return True
 
         def _evaluate(self, n: int) -> None:
