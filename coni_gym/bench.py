@@ -2,7 +2,6 @@
 
 from __future__ import annotations
 
-import sys
 import time
 from typing import Any
 
@@ -68,10 +67,6 @@ def bench_env(steps: int = 30000, seed: int = 0, task: str = "hover", repeats: i
             "vector_bytes_per_env": {k: v["bytes_per_env"] for k, v in vec.items()},
             "steps": steps, "episodes_reset": resets // repeats, "task": task, "noise": "paper",
             "actions": "uniform random in [-1, 1]^4"}
-
-
-def print_progress(msg: str) -> None:
-    print(msg, file=sys.stderr, flush=True)
 
 
 STRESS_BOUNDS = {"T_min": 5.0, "T_max": 12.0, "w_max": 0.5}
