@@ -63,6 +63,27 @@ def landing(agent_cls: type, r: float, v: float, omega: float, seed: int,
             return m
 
 
+def idle_on_turning_deck(contact: dict | None) -> tuple[dict, float, float]:
+    """CoNi-MPC lands at (1, 1, 1) and idles: the episode's metrics, the relative yaw change
+    on the pad (deg) and the largest relative speed after its first 0.2 s there (m/s)."""
+    env = gym.make("coni_gym/Landing-v0", r=1.0, target="circle", noise="none",
+                   target_kwargs={"v": 1.0, "omega": 1.0}, settle_s=2.0, contact=contact)
+    obs, info = env.reset(seed=0)
+    agent = ConiMPC.for_env(env)
+    agent.reset()
+    yaws, speeds = [], []
+    while True:
+        obs, _, term, trunc, info = env.step(agent.act(obs, info))
+        if info["touchdown"]:
+            qw, qx, qy, qz = info["rel_state"][6:10]
+            yaws.append(np.arctan2(2 * (qw * qz + qx * qy), 1 - 2 * (qy * qy + qz * qz)))
+            speeds.append(float(np.linalg.norm(info["rel_state"][3:6])))
+        if term or trunc:
+            yaw = float(np.degrees(np.ptp(np.unwrap(yaws)))) if yaws else float("nan")
+            return dict(info["episode_metrics"], termination_reason=info["termination_reason"]), \
+                yaw, max(speeds[20:], default=float("nan"))
+
+
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--episodes", type=int, default=3)
@@ -77,8 +98,12 @@ def main() -> None:
              "the target's top face (the pad included; moving and rotating with the deck) and "
              "the ground, the 0.12 m collision sphere against the target's sides. Each contact "
              "is a spring-damper on the penetration with regularised Coulomb friction, "
-             "evaluated at every RK4 stage near the target or the ground. Contact torques are "
-             "not applied: the rate loop holds the commanded body rates.", "",
+             "evaluated at every RK4 stage near the target or the ground. The contact's torques "
+             "act on the attitude through the rate loop's authority: with the thrust at or "
+             f"below `hold_thrust` ({c.hold_thrust:g} m/s²; idle is 2 m/s²) a drone standing on "
+             "a surface turns with it and settles flat on it, from `free_thrust` "
+             f"({c.free_thrust:g} m/s²) up the commanded body rates win, linear between "
+             "(`held_rates` in `coni_gym/sim/contact.py` says why).", "",
              f"Parameters: skid stiffness {c.skid_stiffness:g} 1/s² and damping "
              f"{c.skid_damping:g} 1/s per corner, friction {c.friction:g}, slip speed "
              f"{c.slip_speed:g} m/s.", ""]
@@ -110,7 +135,20 @@ def main() -> None:
               f"{1e3 * (zs[len(zs) // 10:, 2].min() - 0.04):+.1f} / "
               f"{1e3 * (zs[len(zs) // 10:, 2].max() - 0.04):+.1f} mm |",
               ""]
-    # 3. integration accuracy with contact
+    # 3. idling on a car that turns at 1 rad/s, with and without the attitude hold
+    lines += ["## Idling on a car circling at (v, ω) = (1 m/s, 1 rad/s)", "",
+              "CoNi-MPC lands from r = 1 m (no noise) and idles its motors on the pad for a 2 s "
+              "settle window. Without the attitude hold (`hold_thrust` 0, `free_thrust` 0.1: the "
+              "rate loop keeps the commanded zero body rates) the deck yaws under the drone and "
+              "the skids grind round on the pad.", "",
+              "| contact model | ends as | relative yaw change on the pad (deg) | largest "
+              "relative speed after 0.2 s on the pad (m/s) |", "| --- | --- | --- | --- |"]
+    for label, over in (("attitude held (shipped)", None),
+                        ("no attitude hold", {"hold_thrust": 0.0, "free_thrust": 0.1})):
+        m, yaw, speed = idle_on_turning_deck(over)
+        lines.append(f"| {label} | `{m['termination_reason']}` | {yaw:.1f} | {speed:.3f} |")
+    lines.append("")
+    # 4. integration accuracy with contact
     a = landing(ConiMPC, 4.0, 1.0, 0.31, seed=0, n_substeps=2, noise="none")
     b = landing(ConiMPC, 4.0, 1.0, 0.31, seed=0, n_substeps=20, noise="none")
     n = min(len(a["_path"]), len(b["_path"]))
@@ -120,7 +158,7 @@ def main() -> None:
               f"the same controller: largest position difference over the episode "
               f"**{diff * 1e3:.3f} mm**; both `{a['termination_reason']}` / "
               f"`{b['termination_reason']}`.", ""]
-    # 4. Table II fixed plan with the new success rule
+    # 5. Table II fixed plan with the new success rule
     rows = ["## The paper's fixed-plan configurations (Table II), paper noise, ideal profile",
             "", f"{args.episodes} seeds each. e_mean is the paper's error (from the estimate).",
             "", "| (r, v, ω) | agent | success | e_mean (m) | e_true (m) | touchdown speed "
@@ -147,10 +185,7 @@ def main() -> None:
                         f" | {res['touchdown_speed']:.3f} | {res['touchdown_lateral_speed']:.3f} | "
                         f"{res['touchdown_tilt_deg']:.1f} |")
             print(rows[-1], file=sys.stderr)
-    lines += rows + ["", "At ω = 1 rad/s the landed drone slides on the pad at about 0.1 m/s and ends "
-                     "`unsettled`: contact torques are not modelled, so the drone keeps its "
-                     "attitude in W while the deck yaws under it, and the skids' friction "
-                     "drags it (a known limitation of this contact model).", ""]
+    lines += rows + [""]
     Path(args.out).write_text("\n".join(lines) + "\n")
     Path(args.out).with_suffix(".json").write_text(json.dumps(results, indent=1) + "\n")
     print(f"wrote {args.out}", file=sys.stderr)

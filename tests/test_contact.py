@@ -75,6 +75,36 @@ def test_landed_drone_stays_on_a_driving_pitching_deck():
     assert m["time_on_pad_s"] == pytest.approx(1.0, abs=0.02)
 
 
+def _rel_yaw(rel_state):
+    qw, qx, qy, qz = rel_state[6:10]
+    return np.arctan2(2 * (qw * qz + qx * qy), 1 - 2 * (qy * qy + qz * qz))
+
+
+def test_idle_drone_turns_with_a_deck_turning_at_one_rad_per_s():
+    """Landed on a car circling at (v, omega) = (1, 1): with idle motors the skids' friction
+    holds the drone to the pad, so it turns with the deck instead of grinding round on it
+    (the rate loop has no authority at idle thrust; ``contact.hold_thrust``)."""
+    from agents.coni_mpc import ConiMPC
+
+    env = gym.make("coni_gym/Landing-v0", r=1.0, target="circle", noise="none",
+                   target_kwargs={"v": 1.0, "omega": 1.0}, settle_s=2.0)
+    obs, info = env.reset(seed=0)
+    agent = ConiMPC.for_env(env)
+    agent.reset()
+    yaws, speeds = [], []
+    while True:
+        obs, _, term, trunc, info = env.step(agent.act(obs, info))
+        if info["touchdown"]:
+            yaws.append(_rel_yaw(info["rel_state"]))
+            speeds.append(np.linalg.norm(info["rel_state"][3:6]))
+        if term or trunc:
+            break
+    assert info["termination_reason"] == "landed" and info["episode_metrics"]["success"]
+    # after the first 0.2 s on the pad: no turning relative to it, no sliding
+    assert np.ptp(yaws[20:]) < np.radians(1.0)
+    assert max(speeds[20:]) < 0.02
+
+
 def test_a_touchdown_too_fast_is_no_success_and_an_impact_is_a_crash():
     # skids 8 cm above the pad: about 1.1 m/s at contact, above the 0.5 m/s limit
     _, infos = _drop(0.12)

@@ -14,3 +14,9 @@ slip_speed: 0.02         # m/s; below it friction is viscous: 0.6 x 7.8 / 0.02 =
 body_stiffness: 3000.0   # 1/s^2, the 0.12 m collision sphere against the target's sides
 body_damping: 80.0       # 1/s
 gate: 0.5                # m; farther than this from the target and the ground: no contact test
+# Attitude in contact. The skids' friction torque, mu g x 0.08 m = 0.47 m^2/s^2 per unit mass,
+# is far above the yaw torque a 1 kg quadrotor's rotors give at idle, so a drone idling on the
+# pad turns with the deck and settles flat on it; with hover thrust its rate loop wins.
+hold_thrust: 4.0         # m/s^2; at or below: the contact holds the attitude (idle is 2.0)
+free_thrust: 7.0         # m/s^2; from here up the commanded rates are achieved; linear between
+align_rate: 20.0         # 1/s; a held drone's skids settle flat onto the surface in ~0.1 s

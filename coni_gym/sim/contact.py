@@ -83,10 +83,18 @@ class ContactConfig:
     body_damping: float = 80.0  # 1/s
     #: m: within this distance of the target (or the ground) contact is evaluated at all
     gate: float = 0.5
+    #: m/s^2 (mass-normalised thrust): at or below it the rate loop has no authority against a
+    #: contact, which then holds the drone's attitude to the surface (:func:`held_rates`)
+    hold_thrust: float = 4.0
+    #: m/s^2: from this thrust up the rate loop achieves the commanded rates in contact too
+    free_thrust: float = 7.0
+    #: 1/s: how fast a held drone's skids settle flat onto the surface
+    align_rate: float = 20.0
 
     RANGES = {"skid_stiffness": (10.0, 1e5), "skid_damping": (0.0, 1e3), "friction": (0.0, 2.0),
               "slip_speed": (1e-3, 1.0), "body_stiffness": (10.0, 1e5),
-              "body_damping": (0.0, 1e3), "gate": (0.2, 10.0)}
+              "body_damping": (0.0, 1e3), "gate": (0.2, 10.0),
+              "hold_thrust": (0.0, 50.0), "free_thrust": (0.0, 50.0), "align_rate": (0.0, 100.0)}
 
     def validate(self) -> None:
         if not isinstance(self.enabled, bool):
@@ -94,11 +102,14 @@ class ContactConfig:
         for f in fields(self):
             if f.name in self.RANGES:
                 check_number("contact", f.name, getattr(self, f.name), *self.RANGES[f.name])
+        if not self.free_thrust > self.hold_thrust:
+            raise ValueError(f"contact: 'free_thrust' ({self.free_thrust}) must be above "
+                             f"'hold_thrust' ({self.hold_thrust})")
 
     def as_array(self) -> np.ndarray:
         return np.array([float(self.enabled), self.skid_stiffness, self.skid_damping,
                          self.friction, self.slip_speed, self.body_stiffness, self.body_damping,
-                         self.gate])
+                         self.gate, self.hold_thrust, self.free_thrust, self.align_rate])
 
 
 def make_contact(contact: Any = None) -> ContactConfig:
@@ -129,17 +140,11 @@ def _penalty(depth, normal_speed, slip_x, slip_y, k, c, mu, v_eps):
     return fn, -scale * slip_x, -scale * slip_y
 
 
-@njit(cache=True)
-def contact_acc(px, py, pz, vx, vy, vz, qw, qx, qy, qz, wx, wy, wz, tgt, s, cp):
-    """Contact acceleration (W, per unit mass) of a drone at pose ``p, q_WB`` with velocity
-    ``v`` and body rates ``w``, ``s`` seconds after the target was at ``tgt`` (19,): the skid
-    corners against the target's top face (pad included) and the ground, the collision sphere
-    against the target's sides. The target's motion over ``s`` is its second-order Taylor
-    expansion (``s`` is at most one control period). Contact torques are not applied: the
-    drone's rate loop holds the commanded body rates (the simulator's model of the rate loop)."""
-    k, c, mu, v_eps, kb, cb = cp[1], cp[2], cp[3], cp[4], cp[5], cp[6]
-    ax = ay = az = 0.0
-    # the target at time s: position, velocity, attitude (q0 (x) exp(Omega s / 2), first order)
+@njit(cache=True, inline="always")
+def _target_at(tgt, s):
+    """The target ``s`` seconds after it was at ``tgt`` (19,): position, velocity, angular
+    velocity (in N) and the rotation R_WN, by its second-order Taylor expansion (``s`` is at
+    most one control period; the attitude q0 (x) exp(Omega s / 2) to first order)."""
     hs = 0.5 * s * s
     tx = tgt[0] + tgt[3] * s + tgt[6] * hs
     ty = tgt[1] + tgt[4] * s + tgt[7] * hs
@@ -153,7 +158,20 @@ def contact_acc(px, py, pz, vx, vy, vz, qw, qx, qy, qz, wx, wy, wz, tgt, s, cp):
     my = ny + hw * (nw * oy - nx * oz + nz * ox)
     mz = nz + hw * (nw * oz + nx * oy - ny * ox)
     nrm = 1.0 / math.sqrt(mw * mw + mx * mx + my * my + mz * mz)
-    n00, n01, n02, n10, n11, n12, n20, n21, n22 = quat_rot(mw * nrm, mx * nrm, my * nrm, mz * nrm)
+    return (tx, ty, tz, tvx, tvy, tvz, ox, oy, oz,
+            quat_rot(mw * nrm, mx * nrm, my * nrm, mz * nrm))
+
+
+@njit(cache=True)
+def contact_acc(px, py, pz, vx, vy, vz, qw, qx, qy, qz, wx, wy, wz, tgt, s, cp):
+    """Contact acceleration (W, per unit mass) of a drone at pose ``p, q_WB`` with velocity
+    ``v`` and body rates ``w``, ``s`` seconds after the target was at ``tgt`` (19,): the skid
+    corners against the target's top face (pad included) and the ground, the collision sphere
+    against the target's sides. The contact's torques act through :func:`held_rates`."""
+    k, c, mu, v_eps, kb, cb = cp[1], cp[2], cp[3], cp[4], cp[5], cp[6]
+    ax = ay = az = 0.0
+    tx, ty, tz, tvx, tvy, tvz, ox, oy, oz, rn = _target_at(tgt, s)
+    n00, n01, n02, n10, n11, n12, n20, n21, n22 = rn
     b00, b01, b02, b10, b11, b12, b20, b21, b22 = quat_rot(qw, qx, qy, qz)
     for j in range(4):
         cx, cy, cz = _CORNERS[j, 0], _CORNERS[j, 1], _CORNERS[j, 2]
@@ -207,6 +225,60 @@ def contact_acc(px, py, pz, vx, vy, vz, qw, qx, qy, qz, wx, wy, wz, tgt, s, cp):
                 ay += fn * (n10 * gx + n11 * gy + n12 * gz)
                 az += fn * (n20 * gx + n21 * gy + n22 * gz)
     return ax, ay, az
+
+
+@njit(cache=True)
+def held_rates(px, py, pz, qw, qx, qy, qz, tgt, s, cp):
+    """The body rates (B) at which the surface a resting drone stands on holds its attitude,
+    ``s`` seconds after the target was at ``tgt``: the surface's own angular velocity (the deck's
+    Omega, zero for the ground) plus a turn that sets the skids flat on it (``align_rate``).
+    Returns ``(loaded, wx, wy, wz)``; ``loaded`` is whether a skid corner presses on it.
+
+    Why: the skids' friction and normal forces give torques of ``mu m g`` times the 0.08 m half
+    span, far beyond what a quadrotor's rotors give at idle thrust (its rate loop loses
+    authority as the thrust falls), so a drone idling on a turning, pitching deck turns with
+    it; holding the commanded rates instead would grind its skids round on the pad."""
+    b00, b01, b02, b10, b11, b12, b20, b21, b22 = quat_rot(qw, qx, qy, qz)
+    tx, ty, tz, _, _, _, ox, oy, oz, rn = _target_at(tgt, s)
+    n00, n01, n02, n10, n11, n12, n20, n21, n22 = rn
+    on_deck = on_ground = False
+    for j in range(4):
+        cx, cy, cz = _CORNERS[j, 0], _CORNERS[j, 1], _CORNERS[j, 2]
+        xw = px + b00 * cx + b01 * cy + b02 * cz
+        yw = py + b10 * cx + b11 * cy + b12 * cz
+        zw = pz + b20 * cx + b21 * cy + b22 * cz
+        on_ground |= zw < 0.0
+        dx, dy, dz = xw - tx, yw - ty, zw - tz
+        rx = n00 * dx + n10 * dy + n20 * dz
+        ry = n01 * dx + n11 * dy + n21 * dz
+        rz = n02 * dx + n12 * dy + n22 * dz
+        on_deck |= abs(rx) <= _HX and abs(ry) <= _HY and -0.5 * _HZ < rz < 0.0
+    if on_deck:
+        # Omega and the top face's normal (N's z axis) from N to W to B
+        owx = n00 * ox + n01 * oy + n02 * oz
+        owy = n10 * ox + n11 * oy + n12 * oz
+        owz = n20 * ox + n21 * oy + n22 * oz
+        hx = b00 * owx + b10 * owy + b20 * owz
+        hy = b01 * owx + b11 * owy + b21 * owz
+        hz = b02 * owx + b12 * owy + b22 * owz
+        nbx = b00 * n02 + b10 * n12 + b20 * n22
+        nby = b01 * n02 + b11 * n12 + b21 * n22
+    elif on_ground:
+        hx = hy = hz = 0.0
+        nbx, nby = b20, b21  # W's z axis in B
+    else:
+        return False, 0.0, 0.0, 0.0
+    # turn B's z axis onto the normal n: w = k (z x n) (small-angle; n_B drifts toward z)
+    k = cp[10]
+    return True, hx - k * nby, hy + k * nbx, hz
+
+
+@njit(cache=True, inline="always")
+def rate_authority(thrust, cp):
+    """How much of the commanded body rates the rate loop still achieves against a contact
+    holding the drone: 0 at or below ``hold_thrust``, 1 from ``free_thrust`` up, linear
+    between."""
+    return min(max((thrust - cp[8]) / (cp[9] - cp[8]), 0.0), 1.0)
 
 
 @njit(cache=True)

@@ -28,7 +28,7 @@ import numpy as np
 from numba import njit, prange
 
 from coni_gym._jit import batched, quat_product_jit
-from coni_gym.sim.contact import contact_acc, near_contact
+from coni_gym.sim.contact import contact_acc, held_rates, near_contact, rate_authority
 
 DRONE_STATE_DIM = 14
 DRONE_PARAM_DIM = 9
@@ -76,7 +76,8 @@ def integrate_drones(state, cmd, prm, g, dt, n_sub, active, tgt, cp):
 
     ``tgt`` (B, 19): the targets' states at the step's start; ``cp``: the contact model
     (:meth:`coni_gym.sim.contact.ContactConfig.as_array`). Near the target or the ground the
-    contact acceleration joins the rigid-body one at every RK4 stage."""
+    contact acceleration joins the rigid-body one at every RK4 stage, and a drone resting on
+    a surface with little thrust has its attitude held to it (:func:`held_rates`)."""
     h = dt / n_sub
     for b in prange(state.shape[0]):
         if not active[b]:
@@ -105,6 +106,17 @@ def integrate_drones(state, cmd, prm, g, dt, n_sub, active, tgt, cp):
             t0 = j * h
             hh = 0.5 * h
             if touch:
+                # resting on a surface with little thrust: the contact holds the attitude
+                held, hx, hy, hz = held_rates(px, py, pz, qw, qx, qy, qz, tb, t0, cp)
+                if held:
+                    ka, km, ke = (rate_authority(tha, cp), rate_authority(thm, cp),
+                                  rate_authority(the, cp))
+                    wxa, wya, wza = (hx + ka * (wxa - hx), hy + ka * (wya - hy),
+                                     hz + ka * (wza - hz))
+                    wxm, wym, wzm = (hx + km * (wxm - hx), hy + km * (wym - hy),
+                                     hz + km * (wzm - hz))
+                    wxe, wye, wze = (hx + ke * (wxe - hx), hy + ke * (wye - hy),
+                                     hz + ke * (wze - hz))
                 c1x, c1y, c1z = contact_acc(px, py, pz, vx, vy, vz, qw, qx, qy, qz,
                                             wxa, wya, wza, tb, t0, cp)
             a1x, a1y, a1z, q1w, q1x, q1y, q1z = _deriv(
