@@ -81,7 +81,8 @@ def bench_mpc(stress: bool = False, seed: int = 0, episodes: int = 1, warmup_ste
     ``median_ms`` ... ``max_ms`` time the whole control step as the caller of ``act()`` sees it
     (observation in, action out); ``solve_*`` the solver alone (linearisation + QP, timed in C).
     ``stress`` tightens the bounds to ``5 <= T <= 12``, ``|w| <= 0.5`` so they are often active.
-    ``compare`` also runs the same episode with the pure-CasADi solver (``qrqp``) and with
+    ``compare`` also runs the same episode with HPIPM for every QP (``qp_riccati_first``
+    off), with the pure-CasADi solver (``qrqp``) and with
     acados (``comma-deps-acados``: RTI + HPIPM on the same problem, in a child process, see
     :mod:`agents.coni_mpc.acados_bench`), for ratios measured in one run; where acados is not
     installed, ``compare.acados`` is ``{"error": "acados not found: ..."}`` and the rest of the
@@ -101,7 +102,7 @@ def bench_mpc(stress: bool = False, seed: int = 0, episodes: int = 1, warmup_ste
         obs, _, te, tr, info = env.step(agent.act(obs, info))
         if te or tr:
             break
-    step_ms, solve_ms, active, errors, failures = [], [], [], [], 0
+    step_ms, solve_ms, active, errors, failures, riccati = [], [], [], [], 0, 0
     for ep in range(episodes):
         obs, info = env.reset(seed=seed + ep)
         agent.reset()
@@ -116,6 +117,7 @@ def bench_mpc(stress: bool = False, seed: int = 0, episodes: int = 1, warmup_ste
         solve_ms.append(st["_solve_times_ms"])
         active.append(st["active_bound_share"])
         failures += st["mpc_failures"]
+        riccati += agent.stats.get("riccati_steps", 0)
         errors.append(env.unwrapped.episode_metrics()["mean_tracking_error_true"])
     step = np.array(step_ms)
     solve = np.concatenate(solve_ms)
@@ -127,6 +129,13 @@ def bench_mpc(stress: bool = False, seed: int = 0, episodes: int = 1, warmup_ste
         extra["compare"] = {"casadi_qrqp": {k: other[k] for k in (
             "median_ms", "p99_ms", "solve_median_ms", "solve_p99_ms", "mpc_failures")}}
         extra["compare"]["speedup_median"] = other["median_ms"] / float(np.median(step))
+        hp = bench_mpc(stress=stress, seed=seed, episodes=episodes, warmup_steps=20,
+                       **{**overrides, "qp_riccati_first": False})
+        extra["compare"]["hpipm_only"] = {k: hp[k] for k in (
+            "median_ms", "p99_ms", "solve_median_ms", "solve_p99_ms", "mpc_failures",
+            "mean_tracking_error_true")}
+        extra["compare"]["riccati_first_speedup_solve_median"] = (
+            hp["solve_median_ms"] / float(np.median(solve)))
         from agents.coni_mpc.acados_bench import bench_acados
 
         ac = bench_acados(seed=seed)
@@ -141,6 +150,8 @@ def bench_mpc(stress: bool = False, seed: int = 0, episodes: int = 1, warmup_ste
         "solve_median_ms": float(np.median(solve)), "solve_p99_ms": float(np.percentile(solve, 99)),
         "steps": int(step.size), "stress": stress,
         "active_bound_share": float(np.mean(active)),
+        # steps whose QP had no bound active and so took one Riccati recursion, no HPIPM
+        "riccati_share": riccati / max(int(step.size), 1),
         "mpc_failures": int(failures), "mean_tracking_error_true": float(np.mean(errors)),
         "backend": agent.solver.backend, "build_s": build_s,
         "compiled_now": bool(getattr(agent.solver, "compiled_now", False)),

@@ -394,8 +394,41 @@ def test_named_solver_statistics():
         _short_run(agent, env, steps=3)
         st = agent.solver.stats
         assert isinstance(st, SolverStats) and tuple(st.as_dict()) == STAT_FIELDS
-        assert st.status is SolveStatus.OK and st.qp_iterations >= 1 and st.solve_time_s > 0
+        # a nominal hover step has no bound active: one Riccati recursion solves it (compiled)
+        assert st.status is SolveStatus.OK and st.solve_time_s > 0
+        assert st.qp_iterations + st.riccati >= 1
         assert agent.solver_stats == st
+
+
+@pytest.mark.parametrize("stress", [False, True])
+def test_riccati_first_finds_the_qps_optimum(stress):
+    """The unbounded Riccati solve is taken only where no bound is active, so there it is the
+    QP's optimum: step by step (the same observation to both) it matches HPIPM run to a tight
+    tolerance, nominally and with bounds tightened until they are often active (then HPIPM
+    still solves those QPs)."""
+    limits = {"t_min": 5.0, "t_max": 12.0, "w_max": 0.5} if stress else None
+    env = make_env("hover", noise="paper", action_limits=limits)
+    fast = ConiMPC.for_env(env, qp_riccati_first=True)
+    tight = ConiMPC.for_env(env, qp_riccati_first=False, qp_tol=1e-10, qp_iter_max=200,
+                            qp_mode="robust")
+    obs, info = env.reset(seed=3)
+    fast.reset()
+    tight.reset()
+    diff, riccati = [], []
+    for _ in range(300):
+        a, b = fast.act(obs, info), tight.act(obs, info)
+        diff.append(np.abs(a - b).max())
+        riccati.append(fast.solver.stats.riccati > 0)
+        assert tight.solver.stats.riccati == 0
+        obs, _, term, _, info = env.step(b)
+        assert not term
+    diff, riccati = np.array(diff), np.array(riccati)
+    assert fast.stats["failures"] == tight.stats["failures"] == 0
+    assert diff[riccati].max() < 2e-4
+    if stress:
+        assert 10 < riccati.sum() < 290  # both paths taken
+    else:
+        assert riccati.sum() >= 290  # nearly every nominal step has no bound active
 
 
 def test_c_statuses_and_stat_indices_come_from_the_python_enum():
@@ -429,9 +462,10 @@ def agent_labels():
 
 def test_residuals_after_a_retry_are_the_retrys():
     # one iteration of speed_abs never finishes these QPs: each is solved again in `speed`;
-    # the residuals reported must be those of the `speed` solve (speed_abs computes none)
+    # the residuals reported must be those of the `speed` solve (speed_abs computes none);
+    # every QP goes to HPIPM here (no Riccati solve first)
     def first_step(**opts):
-        cfg = load_mpc_config(**opts)
+        cfg = load_mpc_config(qp_riccati_first=False, **opts)
         solver = _compiled(cfg)
         x0, xref, uref, p = _random_problem(np.random.default_rng(3), cfg)
         solver.x0[:], solver.xref[:], solver.uref[:], solver.p[:] = x0, xref, uref, p

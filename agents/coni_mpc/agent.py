@@ -42,6 +42,7 @@ _REL = slice(OBS_FIELDS["rel_pos"][0], OBS_FIELDS["rel_quat"][1])  # p, v, q_NB 
 _IMU = slice(OBS_FIELDS["imu_acc"][0], OBS_FIELDS["imu_gyro"][1])  # filtered a_imu, Omega
 _I_STATUS, _I_ITER = STAT_INDEX["status"], STAT_INDEX["qp_iterations"]
 _I_TIME, _I_ACTIVE = STAT_INDEX["solve_time_s"], STAT_INDEX["active_any"]
+_I_RICCATI = STAT_INDEX["riccati"]
 
 #: ms, the time budget of ``real_time=True``
 REAL_TIME_BUDGET_MS = 10.0
@@ -146,6 +147,7 @@ class ConiMPC:
             "steps": 0, "failures": 0, "fallbacks": 0,
             "failure_counts": {s.label: 0 for s in SolveStatus if s is not _OK},
             "active_bound_steps": 0,
+            "riccati_steps": 0,  # steps whose QP had no bound active (solved by one recursion)
         }
         self._solve_ms: list[float] = []
         self._step_ms: list[float] = []
@@ -265,6 +267,7 @@ class ConiMPC:
         if solved:
             st["qp_iterations"] = int(s.raw_stats[_I_ITER])
             active = bool(s.raw_stats[_I_ACTIVE])
+            st["riccati_steps"] += s.raw_stats[_I_RICCATI] > 0
         st["active_bound_steps"] += active
         self._active.append(active)
         if status != _OK:

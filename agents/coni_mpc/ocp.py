@@ -61,6 +61,9 @@ class MpcConfig:
     qp_mu0: float = 1.0  # [0, 1e12] initial barrier parameter of HPIPM; 0 keeps the mode's
     qp_retry_mode: str = "speed"  # a QP the fast mode does not finish is solved again so; "none"
     qp_retry_iter_max: int = 50  # [1, 10000]
+    #: solve each QP first without its bounds by one Riccati recursion and call HPIPM only when
+    #: that solution violates a bound (the same optimum, several times faster; rti.c)
+    qp_riccati_first: bool = True
     time_budget_ms: float | None = None  # None: off (deterministic); else (0, 1e6] ms
     backend: str = "auto"
     #: landing: once the skids touch down (``info["touchdown"]``, the landing gear's contact
@@ -94,6 +97,9 @@ class MpcConfig:
         num(_WHERE, "R_rates", self.R_rates, 0.0, 1e9, lo_open=True)
         if self.time_budget_ms is not None:
             num(_WHERE, "time_budget_ms", self.time_budget_ms, 0.0, 1e6, lo_open=True)
+        if not isinstance(self.qp_riccati_first, bool):
+            raise ValueError(f"{_WHERE}: 'qp_riccati_first' must be true or false, got "
+                             f"{self.qp_riccati_first!r}")
         if not isinstance(self.qp_warm_start, bool):
             raise ValueError(f"{_WHERE}: 'qp_warm_start' must be true or false, got "
                              f"{self.qp_warm_start!r}")

@@ -5,6 +5,13 @@
  * shipped inside the casadi wheel. x0 is eliminated: stage 0 has no state variable, so the QP
  * variables are w = [u0, x1, u1, ..., xN] in delta form around the current guess.
  *
+ * Most steps of a flight have no input bound active anywhere on the horizon; their QP is then an
+ * equality-constrained LQ problem whose exact solution one Riccati recursion gives (riccati()
+ * below, fixed sizes so the compiler unrolls and vectorises it). With riccati_first set, every
+ * QP is solved so first; only when that solution violates a bound does HPIPM's interior point
+ * solve it with the bounds. Both return the QP's optimum (the recursion exactly, HPIPM to its
+ * tolerance), so the option changes speed, not the controller.
+ *
  * One handle keeps the guess (X, U) between calls; rti_step() shifts it by a fraction of an
  * interval (interpolation, not a whole node), linearises, solves, updates and returns u0.
  * Every allocation happens in rti_create() and is checked there (NULL on failure, nothing
@@ -49,8 +56,13 @@ typedef struct {
   double Xs[(CONI_N + 1) * NX], Us[CONI_N * NU];   /* shifted previous solution (fallback) */
   double P[CONI_N * NP];
   double Xn[CONI_N * NX], A[CONI_N * NX * NX], B[CONI_N * NX * NU];
-  double q[NX], r[NU], b[NX], lbu[NU], ubu[NU], du[NU], dx[NX];
   double Qd[NX], Rd[NU], umin[NU], umax[NU];
+  /* the QP of the current SQP iteration, stage by stage (delta form) */
+  double qb[CONI_N * NX], qq[(CONI_N + 1) * NX], qr[CONI_N * NU], qlb[CONI_N * NU],
+      qub[CONI_N * NU];
+  /* the Riccati recursion: feedback K_k (NU x NX, column-major), feed-forward, solution */
+  double K[CONI_N * NU * NX], kff[CONI_N * NU], sdu[CONI_N * NU], sdx[(CONI_N + 1) * NX];
+  int riccati_first;
   /* casadi work */
   const casadi_real *arg[64];
   casadi_real *res[64];
@@ -66,6 +78,166 @@ typedef struct {
   int has_retry;
   int retries;
 } rti_t;
+
+/* Cholesky factor (lower, in place) of the NU x NU column-major H; 0, or -1 if not positive
+ * definite. */
+static int chol_nu(double *H) {
+  int i, j, k;
+  for (j = 0; j < NU; j++) {
+    double d = H[j + j * NU];
+    for (k = 0; k < j; k++) d -= H[j + k * NU] * H[j + k * NU];
+    if (!(d > 0.0)) return -1;
+    d = sqrt(d);
+    H[j + j * NU] = d;
+    for (i = j + 1; i < NU; i++) {
+      double v = H[i + j * NU];
+      for (k = 0; k < j; k++) v -= H[i + k * NU] * H[j + k * NU];
+      H[i + j * NU] = v / d;
+    }
+  }
+  return 0;
+}
+
+/* Hinv = (L L^T)^-1 (column-major NU x NU) from the Cholesky factor L of chol_nu. */
+static void chol_inverse_nu(const double *L, double *Hinv) {
+  double Li[NU * NU]; /* L^-1, lower */
+  int i, j, k;
+  memset(Li, 0, sizeof(Li));
+  for (j = 0; j < NU; j++) {
+    Li[j + j * NU] = 1.0 / L[j + j * NU];
+    for (i = j + 1; i < NU; i++) {
+      double v = 0.0;
+      for (k = j; k < i; k++) v -= L[i + k * NU] * Li[k + j * NU];
+      Li[i + j * NU] = v / L[i + i * NU];
+    }
+  }
+  for (j = 0; j < NU; j++)
+    for (i = 0; i < NU; i++) {
+      double v = 0.0;
+      for (k = i > j ? i : j; k < NU; k++) v += Li[k + i * NU] * Li[k + j * NU];
+      Hinv[i + j * NU] = v;
+    }
+}
+
+/* The QP without its bounds, by the Riccati recursion:
+ *   min sum_k 1/2 du_k' R du_k + r_k' du_k + sum_{k>=1} 1/2 dx_k' Q dx_k + q_k' dx_k
+ *   s.t. dx_1 = B_0 du_0 + b_0, dx_{k+1} = A_k dx_k + B_k du_k + b_k (dx_0 = 0: x0 eliminated),
+ * Q = diag(Qd), R = diag(Rd). Fills sdu, sdx. Returns 1 when every input lies within its
+ * bounds (then this is the bounded QP's optimum too: no bound is active), 0 when one does not,
+ * -1 when the recursion broke down (a Hessian not positive definite, a non-finite value). */
+static int riccati(rti_t *s) {
+  const int N = CONI_N;
+  double P[NX * NX], p[NX], PA[NX * NX], PB[NX * NU], Pbp[NX], H[NU * NU], Hi[NU * NU], g[NU];
+  int k, i, j, l;
+  /* terminal cost */
+  memset(P, 0, sizeof(P));
+  for (i = 0; i < NX; i++) { P[i + i * NX] = s->Qd[i]; p[i] = s->qq[N * NX + i]; }
+  for (k = N - 1; k >= 0; k--) {
+    const double *A = s->A + k * NX * NX, *B = s->B + k * NX * NU, *b = s->qb + k * NX;
+    double *K = s->K + k * NU * NX, *kf = s->kff + k * NU;
+    /* PB = P B, Pbp = P b + p */
+    for (j = 0; j < NU; j++)
+      for (i = 0; i < NX; i++) {
+        double v = 0.0;
+        for (l = 0; l < NX; l++) v += P[i + l * NX] * B[l + j * NX];
+        PB[i + j * NX] = v;
+      }
+    for (i = 0; i < NX; i++) {
+      double v = p[i];
+      for (l = 0; l < NX; l++) v += P[i + l * NX] * b[l];
+      Pbp[i] = v;
+    }
+    /* H = R + B' P B, g = r + B' (P b + p) */
+    for (j = 0; j < NU; j++) {
+      for (i = 0; i < NU; i++) {
+        double v = i == j ? s->Rd[i] : 0.0;
+        for (l = 0; l < NX; l++) v += B[l + i * NX] * PB[l + j * NX];
+        H[i + j * NU] = v;
+      }
+      {
+        double v = s->qr[k * NU + j];
+        for (l = 0; l < NX; l++) v += B[l + j * NX] * Pbp[l];
+        g[j] = v;
+      }
+    }
+    if (chol_nu(H) != 0) return -1;
+    chol_inverse_nu(H, Hi);
+    for (i = 0; i < NU; i++) {
+      double v = 0.0;
+      for (l = 0; l < NU; l++) v -= Hi[i + l * NU] * g[l];
+      kf[i] = v;
+    }
+    if (k == 0) break; /* stage 0 has no state: only its feed-forward is needed */
+    /* PA = P A */
+    for (j = 0; j < NX; j++)
+      for (i = 0; i < NX; i++) {
+        double v = 0.0;
+        for (l = 0; l < NX; l++) v += P[i + l * NX] * A[l + j * NX];
+        PA[i + j * NX] = v;
+      }
+    {
+      double Pn[NX * NX], pn[NX], GK[NU * NX];
+      /* G = B' P A; K = -H^-1 G */
+      for (j = 0; j < NX; j++) {
+        for (i = 0; i < NU; i++) {
+          double v = 0.0;
+          for (l = 0; l < NX; l++) v += B[l + i * NX] * PA[l + j * NX];
+          GK[i + j * NU] = v;
+        }
+        for (i = 0; i < NU; i++) {
+          double v = 0.0;
+          for (l = 0; l < NU; l++) v -= Hi[i + l * NU] * GK[l + j * NU];
+          K[i + j * NU] = v;
+        }
+      }
+      /* P <- Q + A' P A + G' K (= Q + A'PA - G' H^-1 G); p <- q + A' (P b + p) + G' kff */
+      for (j = 0; j < NX; j++)
+        for (i = j; i < NX; i++) {
+          double v = 0.0;
+          for (l = 0; l < NX; l++) v += A[l + i * NX] * PA[l + j * NX];
+          for (l = 0; l < NU; l++) v += GK[l + i * NU] * K[l + j * NU];
+          if (i == j) v += s->Qd[i];
+          Pn[i + j * NX] = v;
+          Pn[j + i * NX] = v;
+        }
+      for (i = 0; i < NX; i++) {
+        double v = s->qq[k * NX + i];
+        for (l = 0; l < NX; l++) v += A[l + i * NX] * Pbp[l];
+        for (l = 0; l < NU; l++) v += GK[l + i * NU] * kf[l];
+        pn[i] = v;
+      }
+      memcpy(P, Pn, sizeof(P));
+      memcpy(p, pn, sizeof(p));
+    }
+  }
+  /* forward: dx_1 = B_0 du_0 + b_0, du_k = K_k dx_k + kff_k */
+  {
+    int inside = 1;
+    memset(s->sdx, 0, sizeof(double) * NX);
+    for (k = 0; k < N; k++) {
+      const double *A = s->A + k * NX * NX, *B = s->B + k * NX * NU, *b = s->qb + k * NX;
+      const double *xk = s->sdx + k * NX;
+      double *du = s->sdu + k * NU, *xn = s->sdx + (k + 1) * NX;
+      for (i = 0; i < NU; i++) {
+        double v = s->kff[k * NU + i];
+        if (k > 0)
+          for (l = 0; l < NX; l++) v += s->K[k * NU * NX + i + l * NU] * xk[l];
+        if (!isfinite(v)) return -1;
+        du[i] = v;
+        if (v < s->qlb[k * NU + i] || v > s->qub[k * NU + i]) inside = 0;
+      }
+      for (i = 0; i < NX; i++) {
+        double v = b[i];
+        if (k > 0)
+          for (l = 0; l < NX; l++) v += A[i + l * NX] * xk[l];
+        for (l = 0; l < NU; l++) v += B[i + l * NX] * du[l];
+        if (!isfinite(v)) return -1;
+        xn[i] = v;
+      }
+    }
+    return inside;
+  }
+}
 
 static double now_s(void) {
   struct timespec ts;
@@ -117,7 +289,7 @@ static int ipm_setup(rti_t *s, ipm_t *ipm, int mode, int iter_max, double tol, i
  * work space than the handle has). retry_mode < 0: no retry. */
 void *rti_create(const double *Qd, const double *Rd, const double *umin, const double *umax,
                  int iter_max, double tol, int mode, int warm_start, double mu0,
-                 int retry_mode, int retry_iter_max) {
+                 int retry_mode, int retry_iter_max, int riccati_first) {
   int N = CONI_N, k;
   casadi_int sz_arg, sz_res, sz_iw, sz_w;
   if (mode < RTI_MODE_SPEED_ABS || mode > RTI_MODE_ROBUST || retry_mode > RTI_MODE_ROBUST ||
@@ -126,6 +298,7 @@ void *rti_create(const double *Qd, const double *Rd, const double *umin, const d
   rti_t *s = (rti_t *)calloc(1, sizeof(rti_t));
   if (!s) return NULL;
   s->N = N;
+  s->riccati_first = riccati_first != 0;
   memcpy(s->Qd, Qd, sizeof(double) * NX);
   memcpy(s->Rd, Rd, sizeof(double) * NU);
   memcpy(s->umin, umin, sizeof(double) * NU);
@@ -228,7 +401,7 @@ void rti_reset(void *h, const double *x0, const double *u_hover) {
 int rti_step(void *h, const double *x0, const double *xref, const double *uref, const double *p,
              double frac, int n_sqp, double *out, double *stats) {
   rti_t *s = (rti_t *)h;
-  int N = s->N, k, i, it, status = RTI_OK, iters = 0, total_iters = 0;
+  int N = s->N, k, i, it, status = RTI_OK, iters = 0, total_iters = 0, unbounded, n_riccati = 0;
   double t0 = now_s(), max_step = 0.0;
   struct d_ocp_qp_ipm_ws *used = NULL; /* the workspace whose solution was taken */
   shift_guess(s, frac);
@@ -241,57 +414,66 @@ int rti_step(void *h, const double *x0, const double *xref, const double *uref, 
     s->arg[0] = s->X; s->arg[1] = s->U; s->arg[2] = s->P;
     s->res[0] = s->Xn; s->res[1] = s->A; s->res[2] = s->B;
     if (coni_lin(s->arg, s->res, s->iw, s->w, 0) != 0) { status = RTI_MODEL_EVAL; break; }
+    /* the QP's vectors, stage by stage */
     for (k = 0; k < N; k++) {
-      const double *xk = s->X + k * NX, *uk = s->U + k * NU, *ur = uref + k * NU;
-      for (i = 0; i < NX; i++) s->b[i] = s->Xn[k * NX + i] - s->X[(k + 1) * NX + i];
-      if (k > 0) d_ocp_qp_set_A(k, s->A + k * NX * NX, &s->qp);
-      d_ocp_qp_set_B(k, s->B + k * NX * NU, &s->qp);
-      d_ocp_qp_set_b(k, s->b, &s->qp);
+      const double *uk = s->U + k * NU, *ur = uref + k * NU;
+      for (i = 0; i < NX; i++) s->qb[k * NX + i] = s->Xn[k * NX + i] - s->X[(k + 1) * NX + i];
       for (i = 0; i < NU; i++) {
-        s->r[i] = s->Rd[i] * (uk[i] - ur[i]);
-        s->lbu[i] = s->umin[i] - uk[i];
-        s->ubu[i] = s->umax[i] - uk[i];
-      }
-      d_ocp_qp_set_r(k, s->r, &s->qp);
-      d_ocp_qp_set_lbu(k, s->lbu, &s->qp);
-      d_ocp_qp_set_ubu(k, s->ubu, &s->qp);
-      if (k > 0) {
-        state_gradient(s, xk, xref + k * NX, s->q);
-        d_ocp_qp_set_q(k, s->q, &s->qp);
+        s->qr[k * NU + i] = s->Rd[i] * (uk[i] - ur[i]);
+        s->qlb[k * NU + i] = s->umin[i] - uk[i];
+        s->qub[k * NU + i] = s->umax[i] - uk[i];
       }
     }
-    state_gradient(s, s->X + N * NX, xref + N * NX, s->q);
-    d_ocp_qp_set_q(N, s->q, &s->qp);
-    used = &s->ipm.ws;
-    d_ocp_qp_ipm_solve(&s->qp, &s->sol, &s->ipm.arg, used);
-    d_ocp_qp_ipm_get_status(used, &status);
-    d_ocp_qp_ipm_get_iter(used, &iters);
-    total_iters += iters;
-    if (status != RTI_OK && s->has_retry) {
-      s->retries++;
-      used = &s->retry.ws; /* the solution (and its residuals) now come from the retry */
-      d_ocp_qp_ipm_solve(&s->qp, &s->sol, &s->retry.arg, used);
+    for (k = 1; k <= N; k++) state_gradient(s, s->X + k * NX, xref + k * NX, s->qq + k * NX);
+    unbounded = s->riccati_first ? riccati(s) : 0;
+    if (unbounded == 1) { /* no bound active: the recursion's solution is the QP's optimum */
+      status = RTI_OK;
+      used = NULL;
+      n_riccati++;
+    } else {
+      for (k = 0; k < N; k++) {
+        if (k > 0) d_ocp_qp_set_A(k, s->A + k * NX * NX, &s->qp);
+        d_ocp_qp_set_B(k, s->B + k * NX * NU, &s->qp);
+        d_ocp_qp_set_b(k, s->qb + k * NX, &s->qp);
+        d_ocp_qp_set_r(k, s->qr + k * NU, &s->qp);
+        d_ocp_qp_set_lbu(k, s->qlb + k * NU, &s->qp);
+        d_ocp_qp_set_ubu(k, s->qub + k * NU, &s->qp);
+        if (k > 0) d_ocp_qp_set_q(k, s->qq + k * NX, &s->qp);
+      }
+      d_ocp_qp_set_q(N, s->qq + N * NX, &s->qp);
+      used = &s->ipm.ws;
+      d_ocp_qp_ipm_solve(&s->qp, &s->sol, &s->ipm.arg, used);
       d_ocp_qp_ipm_get_status(used, &status);
       d_ocp_qp_ipm_get_iter(used, &iters);
       total_iters += iters;
+      if (status != RTI_OK && s->has_retry) {
+        s->retries++;
+        used = &s->retry.ws; /* the solution (and its residuals) now come from the retry */
+        d_ocp_qp_ipm_solve(&s->qp, &s->sol, &s->retry.arg, used);
+        d_ocp_qp_ipm_get_status(used, &status);
+        d_ocp_qp_ipm_get_iter(used, &iters);
+        total_iters += iters;
+      }
+      if (status == RTI_OK) {
+        for (k = 0; k < N; k++) d_ocp_qp_sol_get_u(k, &s->sol, s->sdu + k * NU);
+        for (k = 1; k <= N; k++) d_ocp_qp_sol_get_x(k, &s->sol, s->sdx + k * NX);
+      }
     }
     if (status != RTI_OK) break;
     max_step = 0.0;
-    for (k = 0; k < N; k++) {
-      d_ocp_qp_sol_get_u(k, &s->sol, s->du);
+    for (k = 0; k < N; k++)
       for (i = 0; i < NU; i++) {
-        if (!isfinite(s->du[i])) status = RTI_QP_NAN;
-        s->U[k * NU + i] += s->du[i];
-        if (fabs(s->du[i]) > max_step) max_step = fabs(s->du[i]);
+        double du = s->sdu[k * NU + i];
+        if (!isfinite(du)) status = RTI_QP_NAN;
+        s->U[k * NU + i] += du;
+        if (fabs(du) > max_step) max_step = fabs(du);
       }
-    }
-    for (k = 1; k <= N; k++) {
-      d_ocp_qp_sol_get_x(k, &s->sol, s->dx);
+    for (k = 1; k <= N; k++)
       for (i = 0; i < NX; i++) {
-        if (!isfinite(s->dx[i])) status = RTI_QP_NAN;
-        s->X[k * NX + i] += s->dx[i];
+        double dx = s->sdx[k * NX + i];
+        if (!isfinite(dx)) status = RTI_QP_NAN;
+        s->X[k * NX + i] += dx;
       }
-    }
     if (status != RTI_OK) break;
   }
   if (status != RTI_OK) { /* fall back to the shifted previous solution */
@@ -324,6 +506,7 @@ int rti_step(void *h, const double *x0, const double *xref, const double *uref, 
   }
   stats[RTI_STAT_MAX_STEP] = max_step;
   stats[RTI_STAT_QP_RETRIES] = s->retries;
+  stats[RTI_STAT_RICCATI] = n_riccati;
   return status;
 }
 

@@ -174,8 +174,26 @@ def _sources(cfg: MpcConfig) -> dict[str, str]:
     return src
 
 
+def _cpu_flags() -> list[str]:
+    """``-mavx2 -mfma`` where this x86-64 CPU has both (the Riccati recursion and the
+    linearisation vectorise with them); nothing elsewhere. Part of the cache key, so a cache
+    shared by different CPUs never hands one a library it cannot run."""
+    if platform.machine() not in ("x86_64", "AMD64"):
+        return []
+    try:
+        with open("/proc/cpuinfo") as f:
+            for line in f:
+                if line.startswith("flags"):
+                    have = set(line.split(":", 1)[1].split())
+                    return ["-mavx2", "-mfma"] if {"avx2", "fma"} <= have else []
+    except OSError:
+        pass
+    return []
+
+
 def _flags(cfg: MpcConfig) -> list[str]:
-    return ["-O3", "-fPIC", "-shared", f"-DNX={cfg.nx}", f"-DCONI_N={cfg.horizon_steps}"]
+    return ["-O3", *_cpu_flags(), "-fPIC", "-shared", f"-DNX={cfg.nx}",
+            f"-DCONI_N={cfg.horizon_steps}"]
 
 
 def library_key(cfg: MpcConfig, sources: dict[str, str] | None = None) -> str:
@@ -311,7 +329,7 @@ class CompiledRTI:
             lib = ctypes.CDLL(str(self.library))
         vp, i, d = ctypes.c_void_p, ctypes.c_int, ctypes.c_double
         lib.rti_create.restype = vp
-        lib.rti_create.argtypes = [vp, vp, vp, vp, i, d, i, i, d, i, i]
+        lib.rti_create.argtypes = [vp, vp, vp, vp, i, d, i, i, d, i, i, i]
         lib.rti_step.restype = i
         lib.rti_step.argtypes = [vp, vp, vp, vp, vp, d, i, vp, vp]
         for name in ("rti_get_guess", "rti_reset"):
@@ -325,7 +343,7 @@ class CompiledRTI:
         self._h = lib.rti_create(qd.ctypes.data, rd.ctypes.data, self.u_min.ctypes.data,
                                  self.u_max.ctypes.data, cfg.qp_iter_max, cfg.qp_tol,
                                  QP_MODES.index(cfg.qp_mode), int(cfg.qp_warm_start), cfg.qp_mu0,
-                                 retry, cfg.qp_retry_iter_max)
+                                 retry, cfg.qp_retry_iter_max, int(cfg.qp_riccati_first))
         if not self._h:
             raise BuildError("rti_create failed (out of memory, or the generated code needs "
                              "more work space than the handle has)")
@@ -398,7 +416,7 @@ class BatchedRTI:
         lib = ctypes.CDLL(str(self.library))
         vp, i, d = ctypes.c_void_p, ctypes.c_int, ctypes.c_double
         lib.rti_create.restype = vp
-        lib.rti_create.argtypes = [vp, vp, vp, vp, i, d, i, i, d, i, i]
+        lib.rti_create.argtypes = [vp, vp, vp, vp, i, d, i, i, d, i, i, i]
         lib.rti_step_batch.restype = None
         lib.rti_step_batch.argtypes = [vp, i, vp, vp, vp, vp, vp, vp, d, i, vp, vp, vp]
         lib.rti_get_guess.argtypes = [vp, vp, vp]
@@ -412,7 +430,7 @@ class BatchedRTI:
             h = lib.rti_create(qd.ctypes.data, rd.ctypes.data, self.u_min.ctypes.data,
                                self.u_max.ctypes.data, cfg.qp_iter_max, cfg.qp_tol,
                                QP_MODES.index(cfg.qp_mode), int(cfg.qp_warm_start), cfg.qp_mu0,
-                               retry, cfg.qp_retry_iter_max)
+                               retry, cfg.qp_retry_iter_max, int(cfg.qp_riccati_first))
             if not h:
                 self.close()
                 raise BuildError("rti_create failed (out of memory, or the generated code "

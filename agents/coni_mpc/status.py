@@ -68,7 +68,10 @@ class SolverStats:
     * ``active_u0``: an input bound is active at the first node;
     * ``active_any``: an input bound is active anywhere on the horizon;
     * ``max_step``: the largest ``|du|`` of the step's last SQP iteration;
-    * ``qp_retries``: QPs solved again in the retry mode since the solver was created.
+    * ``qp_retries``: QPs solved again in the retry mode since the solver was created;
+    * ``riccati``: SQP iterations of the step whose QP had no bound active, so that one
+      Riccati recursion solved it exactly (``qp_riccati_first``; HPIPM was not called, its
+      residuals are 0 and ``qp_iterations`` counts only the others).
     """
 
     status: SolveStatus | int = SolveStatus.OK
@@ -82,6 +85,7 @@ class SolverStats:
     active_any: bool = False
     max_step: float = 0.0
     qp_retries: int = 0
+    riccati: int = 0
 
     @classmethod
     def from_array(cls, a: np.ndarray) -> SolverStats:
@@ -91,7 +95,7 @@ class SolverStats:
         except ValueError:
             status = code
         return cls(status, int(a[1]), float(a[2]), float(a[3]), float(a[4]), float(a[5]),
-                   float(a[6]), bool(a[7]), bool(a[8]), float(a[9]), int(a[10]))
+                   float(a[6]), bool(a[7]), bool(a[8]), float(a[9]), int(a[10]), int(a[11]))
 
     def as_dict(self) -> dict[str, float | int | bool]:
         return {f: getattr(self, f) for f in STAT_FIELDS}

@@ -20,6 +20,8 @@ qp_warm_start: false
 qp_mu0: 1.0                # initial barrier parameter, scaled to this problem's weights
 qp_retry_mode: speed       # the rare QP speed_abs does not finish is solved again so (or none)
 qp_retry_iter_max: 50
+qp_riccati_first: true     # each QP first without bounds (one Riccati recursion, exact when no
+                           # bound is active); HPIPM only when that solution violates a bound
 time_budget_ms: null       # off: deterministic. A number (ms) or real_time=True: a step slower
                            # than it falls back to the shifted previous solution
 backend: auto              # auto: compiled C (HPIPM) from a valid cache or a C compiler, else pure CasADi
