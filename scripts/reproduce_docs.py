@@ -9,10 +9,11 @@ Steps (all by default, in this order):
   (leaderboard) and ``docs/benchmark.json``.
 * ``comparison``: CoNi-MPC against the world-frame MPC, both predictors, where the world-frame
   pipeline breaks -> ``docs/comparison.md`` and ``.json``.
-* ``grids``: Figs. 4-7 from the committed full grids (``data/grids/*.parquet``) ->
-  ``docs/img/fig*.png`` and ``docs/results/grids.json``; with ``--run-grids`` the fixed-point grids
-  are first run again (``coni-gym sweep configs/sweeps/fixed_point[_world].yaml``, about 40
-  minutes each here) and compacted into ``data/grids/``.
+* ``grids``: Figs. 4-7 from the committed full grids (``data/grids/*.parquet``: the fixed-point
+  and fixed-plan grids of CoNi-MPC and the world MPC, 9261 episodes each) ->
+  ``docs/img/fig*.png`` and ``docs/results/grids.json``; with ``--run-grids`` the grids are
+  first run again (``coni-gym sweep configs/sweeps/fixed_{point,plan}[_world].yaml``; the
+  measured times are in ``docs/results/grids.json``) and compacted into ``data/grids/``.
 * ``throughput``: ``coni-gym bench sweep`` and ``coni-gym bench mpc --compare`` (acados beside
   CoNi-MPC where installed) -> ``docs/results/throughput.json``.
 * ``experiments``: ``docs/experiments.md`` from the JSON files above.
@@ -54,7 +55,8 @@ LEADERBOARD = (("coni-mpc", "coni-mpc", {}),
                ("world-mpc (constant velocity)", "world-mpc", {"motion_model": "constant-velocity"}),
                ("cascaded", "cascaded", {}),
                ("ppo (shipped checkpoints)", "ppo", {}))
-GRIDS = (("fixed_point", "coni-mpc"), ("fixed_point_world", "world-mpc"))
+GRIDS = (("fixed_point", "coni-mpc"), ("fixed_point_world", "world-mpc"),
+         ("fixed_plan", "coni-mpc"), ("fixed_plan_world", "world-mpc"))
 
 
 class Stamp:
