@@ -94,9 +94,13 @@ def make_agent(name: str, env: Any, **overrides: Any) -> Any:
     if name in ("ppo", "sac", "td3") or str(name).endswith(".zip"):
         from agents.sb3_policy import SB3Policy
 
+        unknown = sorted(set(overrides) - {"idle_on_touchdown"})
+        if unknown:
+            raise ValueError(f"agent {name!r}: unknown option(s) {', '.join(unknown)}; an SB3 "
+                             "policy takes only idle_on_touchdown (true/false)")
         if str(name).endswith(".zip"):
-            return SB3Policy.load(name, env)
-        return SB3Policy.for_env(env, algo=name)
+            return SB3Policy.load(name, env, **overrides)
+        return SB3Policy.for_env(env, algo=name, **overrides)
     if is_import_spec(name):
         return build_import_spec(name, env, **overrides)
     raise ValueError(f"unknown agent {name!r}; valid: {', '.join(AGENT_NAMES)}, a path to an "

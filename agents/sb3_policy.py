@@ -214,7 +214,7 @@ class SB3Policy:
     def __init__(self, model: Any, action_scale: float = 0.5, hover_action: Any = None,
                  g: float = 9.81, obs: str = "adapter", normalizer: ObsNormalizer | None = None,
                  features: str = "v1", env: Any = None, meta: dict[str, Any] | None = None,
-                 ) -> None:
+                 idle_on_touchdown: bool = True) -> None:
         if obs not in OBS_KINDS:
             raise ValueError(f"obs must be one of {OBS_KINDS}, got {obs!r}")
         self.model = model
@@ -227,12 +227,19 @@ class SB3Policy:
         self.feature_set = FEATURE_SETS[features]
         self.env = env
         self.meta = dict(meta or {})
+        if not isinstance(idle_on_touchdown, bool):
+            raise ValueError(f"sb3 policy: 'idle_on_touchdown' must be true or false, got "
+                             f"{idle_on_touchdown!r}")
+        #: landing: once the skids touch down (``info["touchdown"]``, the landing gear's contact
+        #: switch) the motors idle, as CoNi-MPC's and the cascaded controller's do
+        self.idle_on_touchdown = idle_on_touchdown
+        self._idle = np.array([-1.0, 0.0, 0.0, 0.0], dtype=np.float32)  # T_min, no body rates
         self.n_actor = int(self.meta.get("actor_obs_dim", 0)) or None
         self.fallbacks = 0  # malformed observations answered with hover
         self._safe = self.hover_action.astype(np.float32)
 
     @classmethod
-    def load(cls, path: str | Path, env: Any) -> SB3Policy:
+    def load(cls, path: str | Path, env: Any, idle_on_touchdown: bool = True) -> SB3Policy:
         """Load a checkpoint (any SB3 algorithm; plain or adapter, see the module docstring)
         for ``env``. Raises :class:`CheckpointError` with the reason for anything else."""
         path = Path(path)
@@ -255,12 +262,14 @@ class SB3Policy:
                                        meta["obs_norm"].get("clip", 10.0))
         return cls(model, meta.get("action_scale", 0.5), base.core.hover_action, base.core.g,
                    obs=meta["obs"], normalizer=normalizer, features=meta.get("features", "v1"),
-                   env=env, meta=meta)
+                   env=env, meta=meta, idle_on_touchdown=idle_on_touchdown)
 
     @classmethod
-    def for_env(cls, env: Any, algo: str = "ppo", path: str | Path | None = None) -> SB3Policy:
+    def for_env(cls, env: Any, algo: str = "ppo", path: str | Path | None = None,
+                idle_on_touchdown: bool = True) -> SB3Policy:
         task = getattr(env.unwrapped.task, "name", "hover")
-        return cls.load(path or shipped_checkpoint(algo, task), env)
+        return cls.load(path or shipped_checkpoint(algo, task), env,
+                        idle_on_touchdown=idle_on_touchdown)
 
     def reset(self, seed: int | None = None) -> None:
         """Stateless: nothing to reset."""
@@ -274,6 +283,8 @@ class SB3Policy:
         return self.normalizer(x) if self.normalizer is not None else x
 
     def act(self, obs: np.ndarray, info: dict[str, Any] | None = None) -> np.ndarray:
+        if self.idle_on_touchdown and isinstance(info, dict) and info.get("touchdown"):
+            return self._idle.copy()
         try:
             o = np.asarray(obs, dtype=np.float64)
             if o.shape != (OBS_DIM,) or not math.isfinite(float(o.sum())):

@@ -427,6 +427,83 @@ def step_readme(ctx: dict[str, Any]) -> None:
     new = text[:start] + section + text[end:]
     dest = ctx["docs"] / "README.md" if ctx["quick"] else src
     dest.write_text(new)
+    # docs/coni_mpc.md's "Measured here" section, from the same throughput figures
+    src = ROOT / "docs" / "coni_mpc.md"
+    text = src.read_text()
+    start = text.index("## Measured here")
+    end = text.index("\nFixed-point results against", start)
+    new = text[:start] + coni_mpc_section(thr, ctx["stamp"]) + text[end:]
+    dest = ctx["docs"] / "coni_mpc.md" if ctx["quick"] else src
+    dest.write_text(new)
+
+
+def _ms(x: Any) -> str:
+    return f"{x:.3f} ms" if isinstance(x, int | float) else "–"
+
+
+def coni_mpc_section(thr: dict[str, Any], stamp: Stamp) -> str:
+    """The "Measured here" section of ``docs/coni_mpc.md`` from ``results/throughput.json``."""
+    nom, stress = thr.get("bench_mpc", {}), thr.get("bench_mpc_stress", {})
+    cmp_ = nom.get("compare", {})
+    hp, cas, ac = cmp_.get("hpipm_only", {}), cmp_.get("casadi_qrqp", {}), cmp_.get("acados", {})
+    rows = [
+        ("nominal bounds", nom, nom.get("command", "coni-gym bench mpc --compare --json")),
+        ("tight bounds (5 ≤ T ≤ 12, \\|w\\| ≤ 0.5; active in "
+         f"{100 * stress.get('active_bound_share', float('nan')):.0f} % of steps)", stress,
+         stress.get("command", "coni-gym bench mpc --stress --json")),
+        ("nominal, HPIPM for every QP (`qp_riccati_first: false`)", hp,
+         "`compare.hpipm_only` of the first row"),
+        ("nominal, pure CasADi (`qrqp`)", cas, "`compare.casadi_qrqp` of the first row"),
+        ("nominal, acados (RTI + HPIPM, `comma-deps-acados`)", ac,
+         "`compare.acados` of the first row"),
+    ]
+    cpus = thr.get("bench_sweep", {}).get("machine_cpus", os.cpu_count())
+    lines = ["## Measured here", "", f"<!-- {stamp.text} -->", "",
+             "Closed loop: HoverPoint (r, v, ω) = (1, 1, 0.5), paper noise, 15 s at 100 Hz, on "
+             f"this {cpus}-core machine (the 1-minute load average around "
+             f"the run: {', '.join(f'{x:.1f}' for x in nom.get('load_average_1min_around', []))}"
+             "). `act()` is the whole control step as its caller sees it; the solver column is "
+             "the linearisation and the QP, timed in C. The paper reports 4.58 ms per "
+             "iteration on its onboard Celeron J4125.", "",
+             "| case | act() median | act() p99 | solver median | solver p99 | failures | "
+             "source |", "| --- | --- | --- | --- | --- | --- | --- |"]
+    for label, r, src in rows:
+        if not r or "error" in r:
+            why = r.get("error", "not run") if isinstance(r, dict) else "not run"
+            lines.append(f"| {label} | {why.splitlines()[0][:80]} | | | | | {src} |")
+            continue
+        lines.append(f"| {label} | {_ms(r.get('median_ms'))} | {_ms(r.get('p99_ms'))} | "
+                     f"{_ms(r.get('solve_median_ms'))} | {_ms(r.get('solve_p99_ms'))} | "
+                     f"{r.get('mpc_failures', 0)} | {src if src.startswith('`') else f'`{src}`'} |")
+    ric = nom.get("riccati_share")
+    if isinstance(ric, float):
+        lines += ["", f"With `qp_riccati_first` (the default) {100 * ric:.0f} % of the nominal "
+                  f"steps' QPs had no bound active and were solved by the one Riccati recursion; "
+                  f"{100 * stress.get('riccati_share', float('nan')):.0f} % with the tight "
+                  "bounds."]
+    if hp.get("solve_median_ms") and nom.get("solve_median_ms"):
+        lines += ["", f"Solving every QP with HPIPM instead takes "
+                  f"{hp['solve_median_ms'] / nom['solve_median_ms']:.1f}× as long in the solver "
+                  f"(median); the true tracking error is {nom.get('mean_tracking_error_true', 0):.4f}"
+                  f" m with the Riccati solve first and {hp.get('mean_tracking_error_true', 0):.4f}"
+                  " m without (the same optimum: HPIPM's interior point stops at its tolerance, "
+                  "the recursion is exact; `tests/test_coni_mpc.py` checks both against a "
+                  "tightly solved HPIPM step by step)."]
+    lines += ["", "**acados, side by side.** `--compare` runs the same episode with acados (PyPI "
+              "`comma-deps-acados`, in a child process so that its own casadi stays apart; "
+              "`$CONI_GYM_ACADOS_PATH` if it is not installed): the same model, N = 20 × 0.1 s, "
+              "ERK4, weights (acados scales stage costs by the interval, so they are passed "
+              "divided by it), the env's bounds, SQP-RTI with HPIPM `SPEED_ABS` on the OCP "
+              "structure (no condensing), 20 QP iterations at most. "
+              "`python -m agents.coni_mpc.acados_bench --compare 5 --json` alternates the two "
+              "five times and keeps the best of each figure."]
+    if ac and "error" not in ac and nom.get("median_ms"):
+        lines += ["", f"acados's `act()` includes the 42 `set()` calls a step needs through its "
+                  f"Python interface; its solver time is its own `time_tot`. CoNi-MPC is "
+                  f"{ac['median_ms'] / nom['median_ms']:.1f}× faster per control step and "
+                  f"{ac['solve_median_ms'] / nom['solve_median_ms']:.1f}× faster in the solver "
+                  "alone."]
+    return "\n".join(lines) + "\n"
 
 
 def step_others(ctx: dict[str, Any]) -> None:

@@ -234,3 +234,23 @@ def test_resume_continues_steps_curve_and_clock(tmp_path):
     assert curve[0]["timesteps"] == first["best"]["timesteps"]  # the part resumed from
     assert curve[-1]["wall_s"] > curve[0]["wall_s"]
     assert load_train_config(tmp_path / "b" / "config.yaml").resume == str(tmp_path / "a")
+
+
+def test_shipped_policy_idles_on_touchdown_and_rejects_unknown_options():
+    """Like CoNi-MPC and the cascaded controller, an SB3 policy idles its motors once the
+    landing gear's contact switch (info["touchdown"]) closes, unless told not to; an option it
+    does not take is an error that names it, not silently ignored."""
+    import gymnasium as gym
+    import pytest
+
+    from agents import make_agent
+
+    env = gym.make("coni_gym/Landing-v0")
+    obs, info = env.reset(seed=0)
+    agent = make_agent("ppo", env)
+    idle = agent.act(obs, {**info, "touchdown": True})
+    assert idle.tolist() == [-1.0, 0.0, 0.0, 0.0]
+    flying = make_agent("ppo", env, idle_on_touchdown=False).act(obs, {**info, "touchdown": True})
+    assert flying.tolist() != idle.tolist()
+    with pytest.raises(ValueError, match="unknown option.*gain"):
+        make_agent("ppo", env, gain=2.0)
