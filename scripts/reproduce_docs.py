@@ -19,7 +19,9 @@ Steps (all by default, in this order):
 * ``experiments``: ``docs/experiments.md`` from the JSON files above.
 * ``readme``: the README's "Measured here" section from the same files.
 * ``others``: the other docs' generators (``scripts/table2_fixed_point.py``,
-  ``scripts/fixed_plan_results.py``, ``scripts/viz_docs.py``) and their stamps.
+  ``scripts/fixed_plan_results.py``, ``scripts/contact_report.py`` -> ``docs/contact.md``,
+  ``scripts/field_calibration.py`` -> ``docs/field.md`` and the world-frame-IMU section of
+  ``docs/experiments.md``, ``scripts/viz_docs.py``) and their stamps.
 
 ``--quick`` runs every step on tiny inputs (two short episodes a split, a sub-grid, no
 throughput runs, no ``others``) into ``--out`` (default: a temporary directory, never
@@ -410,8 +412,16 @@ def step_experiments(ctx: dict[str, Any]) -> None:
     else:
         steady = steady_state(seeds=1, max_steps=60) if ctx["quick"] else steady_state()
         ctx["stamp"].json(ctx["docs"] / "results" / "steady_state.json", {"table2": steady})
-    ctx["stamp"].md(ctx["docs"] / "experiments.md",
-                    experiments_markdown(grids, thr, comp, ctx["stamp"].command, steady))
+    body = experiments_markdown(grids, thr, comp, ctx["stamp"].command, steady)
+    # the world-frame-IMU section is field_calibration.py's (step "others"): kept as it stands
+    from field_calibration import BEGIN, END  # scripts/
+
+    old_doc = ROOT / "docs" / "experiments.md"
+    old_text = old_doc.read_text() if old_doc.exists() else ""
+    if BEGIN in old_text and END in old_text:
+        block = old_text[old_text.index(BEGIN):old_text.index(END) + len(END)]
+        body = body.rstrip("\n") + "\n\n" + block + "\n"
+    ctx["stamp"].md(ctx["docs"] / "experiments.md", body)
 
 
 def step_readme(ctx: dict[str, Any]) -> None:
@@ -511,6 +521,8 @@ def step_others(ctx: dict[str, Any]) -> None:
         return
     for script, outputs in (("table2_fixed_point.py", ["docs/results_fixed_point.md"]),
                             ("fixed_plan_results.py", ["docs/results_fixed_plan.md"]),
+                            ("contact_report.py", []),  # docs/contact.md, its own stamp
+                            ("field_calibration.py", []),  # docs/field.md, the IMU section
                             ("viz_docs.py", [])):
         print(f"others: {script}", file=sys.stderr)
         subprocess.run([sys.executable, str(ROOT / "scripts" / script)], cwd=ROOT, check=True,

@@ -19,7 +19,9 @@ LandingEnv.__doc__ = f"""Land on the pad on top of the moving target along one p
     0.5 m, descends vertically and ends 2 cm into the pad moving down at ``touchdown_speed``
     (0.2 m/s), so touchdown happens at a definite time; then the reference holds that point at
     zero relative velocity. Never re-planned. The truth simulator has contact: the skids rest
-    on the moving, pitching pad (a penalty spring-damper with friction, ``contact``).
+    on the moving, pitching pad (a penalty spring-damper with friction, ``contact``); a drone
+    resting on it with little thrust turns with the deck (its rate loop has no authority at
+    idle thrust; ``configs/sim/contact.yaml``).
 
     Observation: ``Box(26,)`` float32, only onboard quantities, all in N:
 
@@ -60,6 +62,9 @@ LandingEnv.__doc__ = f"""Land on the pad on top of the moving target along one p
     * v0 (0.2): contact physics and a settle window (a touchdown must stay landed; was: the
       episode ended at a touchdown), lateral speed checked, impacts are crashes; the plan
       no longer climbs before its descent; bounded non-negative reward, finite observation
-      bounds, the episode length follows the plan (a start at r = 5 was cut off).
+      bounds, the episode length follows the plan (a start at r = 5 was cut off). Contact
+      holds the attitude of a drone resting with little thrust (below ``hold_thrust``): it
+      turns with the deck instead of grinding round on the pad (at omega = 1 rad/s a landed
+      drone used to slide at 0.1 m/s and end ``unsettled``).
     * v0 (0.1): first release.
     """
