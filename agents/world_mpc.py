@@ -33,10 +33,11 @@ from collections.abc import Callable, Mapping
 from typing import Any
 
 import numpy as np
+from numba import njit
 
 from agents.coni_mpc.agent import ConiMPC
 from agents.coni_mpc.status import SolveStatus
-from coni_gym.dynamics import quat_conj, quat_from_rotvec, quat_mul, quat_rotate
+from coni_gym.dynamics import quat_from_rotvec, quat_mul
 from coni_gym.spec import check_number
 
 MOTION_MODELS = ("constant-turn-rate", "constant-velocity")
@@ -223,7 +224,9 @@ class WorldMPC(ConiMPC):
             return SolveStatus.NON_FINITE_INPUT
         e = self._delayed(m)
         qb, qn = e[_M["qb"]], e[_M["qn"]]
-        nb, nn = float(np.linalg.norm(qb)), float(np.linalg.norm(qn))
+        # the same arithmetic as the batched agent's (agents/coni_mpc/batch.py), bit for bit
+        nb = math.sqrt(qb[0] ** 2 + qb[1] ** 2 + qb[2] ** 2 + qb[3] ** 2)
+        nn = math.sqrt(qn[0] ** 2 + qn[1] ** 2 + qn[2] ** 2 + qn[3] ** 2)
         if not (nb > 1e-9 and nn > 1e-9):
             return SolveStatus.NON_FINITE_INPUT
         s = self.solver
@@ -240,35 +243,83 @@ class WorldMPC(ConiMPC):
     def _to_world(self, xr_n: np.ndarray, pos_n: np.ndarray, vel_n: np.ndarray,
                   q_n: np.ndarray, omega_n: np.ndarray) -> np.ndarray:
         """The relative reference in W along the predicted target motion."""
-        k = self._k
-        if self.motion_model == "constant-turn-rate":
-            yaw_rate = float(quat_rotate(q_n, omega_n)[2])  # about the world z
-            ang = yaw_rate * k
-            c, sn = np.cos(ang), np.sin(ang)
-            if abs(yaw_rate) > 1e-9:  # integral of Rz(w s) v over [0, k]
-                ic, is_ = sn / yaw_rate, (1.0 - c) / yaw_rate
-            else:
-                ic, is_ = k, 0.5 * yaw_rate * k * k
-            vx, vy = vel_n[0], vel_n[1]
-            pos = np.column_stack([pos_n[0] + ic * vx - is_ * vy, pos_n[1] + is_ * vx + ic * vy,
-                                   pos_n[2] + vel_n[2] * k])
-            vel = np.column_stack([c * vx - sn * vy, sn * vx + c * vy, np.full_like(k, vel_n[2])])
-            dq = np.column_stack([np.cos(0.5 * ang), np.zeros((k.size, 2)), np.sin(0.5 * ang)])
-            q = quat_mul(dq, np.broadcast_to(q_n, dq.shape))  # turned about the world z
-            om = quat_rotate(quat_conj(q_n), np.array([0.0, 0.0, yaw_rate]))  # in N, constant
-        else:
-            pos = pos_n + np.outer(k, vel_n)
-            vel = np.broadcast_to(vel_n, (k.size, 3))
-            q = np.broadcast_to(q_n, (k.size, 4))
-            om = np.zeros(3)
-        p_rel, v_rel = xr_n[:, 0:3], xr_n[:, 3:6]
-        out = np.empty_like(xr_n)
-        out[:, 0:3] = pos + quat_rotate(q, p_rel)
-        out[:, 3:6] = vel + quat_rotate(q, v_rel + np.cross(om, p_rel))
-        out[:, 6:10] = quat_mul(q, xr_n[:, 6:10])
-        return out
+        out = np.empty((1, *xr_n.shape))
+        world_reference(xr_n[None], pos_n[None], vel_n[None], q_n[None], omega_n[None],
+                        self._k, self.motion_model == "constant-turn-rate", out)
+        return out[0]
 
     def episode_stats(self) -> dict[str, Any]:
         out = super().episode_stats()
         out["world_latency_steps"] = int(self._latency)
         return out
+
+
+@njit(cache=True)
+def world_reference(xr_n, pos_n, vel_n, q_n, omega_n, k, turn, out):
+    """The relative reference ``xr_n (R, N+1, 10)`` (in N) carried into W along each row's
+    predicted target motion (estimate ``pos_n, vel_n, q_n, omega_n``, rows ``(R, 3|4)``), into
+    ``out (R, N+1, 10)``: the target moves on from its estimate at constant velocity, or
+    (``turn``) at a constant turn rate, its yaw rate about the world z, turning its attitude and
+    velocity with it; ``p_W = p_T + R_WN(k) p_N``, ``v_W = v_T + R_WN(k) (v_N + omega x p_N)``,
+    ``q_WB = q_WN(k) (x) q_NB``. One kernel for the single agent (R = 1) and the batched one,
+    so both give the same numbers."""
+    R, K = xr_n.shape[0], xr_n.shape[1]
+    for b in range(R):
+        pw, px, py, pz = q_n[b, 0], q_n[b, 1], q_n[b, 2], q_n[b, 3]
+        vx, vy, vz = vel_n[b, 0], vel_n[b, 1], vel_n[b, 2]
+        yaw_rate = 0.0
+        ox = oy = oz = 0.0
+        if turn:
+            # R(q_n) omega_n: its world-z component is the yaw rate
+            wx, wy, wz = omega_n[b, 0], omega_n[b, 1], omega_n[b, 2]
+            tx, ty = 2.0 * (py * wz - pz * wy), 2.0 * (pz * wx - px * wz)
+            yaw_rate = wz + pw * 2.0 * (px * wy - py * wx) + (px * ty - py * tx)
+            # the yaw rate as an angular velocity in N: R(q_n)^T [0, 0, yaw_rate]
+            cx, cy, cz = -px, -py, -pz
+            tx, ty = 2.0 * (cy * yaw_rate), 2.0 * (-cx * yaw_rate)
+            ox = pw * tx + (cy * 0.0 - cz * ty)
+            oy = pw * ty + (cz * tx - cx * 0.0)
+            oz = yaw_rate + (cx * ty - cy * tx)
+        for j in range(K):
+            kk = k[j]
+            if turn:
+                ang = yaw_rate * kk
+                c, sn = math.cos(ang), math.sin(ang)
+                if abs(yaw_rate) > 1e-9:  # integral of Rz(w s) v over [0, k]
+                    ic, is_ = sn / yaw_rate, (1.0 - c) / yaw_rate
+                else:
+                    ic, is_ = kk, 0.5 * yaw_rate * kk * kk
+                tpx = pos_n[b, 0] + ic * vx - is_ * vy
+                tpy = pos_n[b, 1] + is_ * vx + ic * vy
+                tvx, tvy = c * vx - sn * vy, sn * vx + c * vy
+                # q = [cos(ang/2), 0, 0, sin(ang/2)] (x) q_n
+                hw, hz = math.cos(0.5 * ang), math.sin(0.5 * ang)
+                qw = hw * pw - hz * pz
+                qx = hw * px - hz * py
+                qy = hw * py + hz * px
+                qz = hw * pz + hz * pw
+            else:
+                tpx, tpy = pos_n[b, 0] + kk * vx, pos_n[b, 1] + kk * vy
+                tvx, tvy = vx, vy
+                qw, qx, qy, qz = pw, px, py, pz
+            tpz = pos_n[b, 2] + kk * vz
+            rx, ry, rz = xr_n[b, j, 0], xr_n[b, j, 1], xr_n[b, j, 2]
+            ux = xr_n[b, j, 3] + (oy * rz - oz * ry)
+            uy = xr_n[b, j, 4] + (oz * rx - ox * rz)
+            uz = xr_n[b, j, 5] + (ox * ry - oy * rx)
+            # R(q) r and R(q) u: v + w t + q_v x t with t = 2 q_v x v
+            tx, ty, tz = 2.0 * (qy * rz - qz * ry), 2.0 * (qz * rx - qx * rz), \
+                2.0 * (qx * ry - qy * rx)
+            out[b, j, 0] = tpx + rx + qw * tx + (qy * tz - qz * ty)
+            out[b, j, 1] = tpy + ry + qw * ty + (qz * tx - qx * tz)
+            out[b, j, 2] = tpz + rz + qw * tz + (qx * ty - qy * tx)
+            tx, ty, tz = 2.0 * (qy * uz - qz * uy), 2.0 * (qz * ux - qx * uz), \
+                2.0 * (qx * uy - qy * ux)
+            out[b, j, 3] = tvx + ux + qw * tx + (qy * tz - qz * ty)
+            out[b, j, 4] = tvy + uy + qw * ty + (qz * tx - qx * tz)
+            out[b, j, 5] = vz + uz + qw * tz + (qx * ty - qy * tx)
+            aw, ax, ay, az = xr_n[b, j, 6], xr_n[b, j, 7], xr_n[b, j, 8], xr_n[b, j, 9]
+            out[b, j, 6] = qw * aw - qx * ax - qy * ay - qz * az
+            out[b, j, 7] = qw * ax + qx * aw + qy * az - qz * ay
+            out[b, j, 8] = qw * ay - qx * az + qy * aw + qz * ax
+            out[b, j, 9] = qw * az + qx * ay - qy * ax + qz * aw

@@ -148,8 +148,18 @@ def quat_to_rot(q: np.ndarray) -> np.ndarray:
 
 
 def quat_rotate(q: np.ndarray, v: np.ndarray) -> np.ndarray:
-    """``R(q) v`` for batched quaternions and vectors."""
-    return np.einsum("...ij,...j->...i", quat_to_rot(q), np.asarray(v, dtype=float))
+    """``R(q) v`` for batched unit quaternions and vectors (broadcast over leading axes):
+    ``v + w t + u x t`` with ``t = 2 u x v``, ``q = [w, u]`` (no rotation matrices built)."""
+    q = np.asarray(q, dtype=float)
+    v = np.asarray(v, dtype=float)
+    w, ux, uy, uz = q[..., 0], q[..., 1], q[..., 2], q[..., 3]
+    vx, vy, vz = v[..., 0], v[..., 1], v[..., 2]
+    tx = 2.0 * (uy * vz - uz * vy)
+    ty = 2.0 * (uz * vx - ux * vz)
+    tz = 2.0 * (ux * vy - uy * vx)
+    return np.stack([vx + w * tx + (uy * tz - uz * ty),
+                     vy + w * ty + (uz * tx - ux * tz),
+                     vz + w * tz + (ux * ty - uy * tx)], axis=-1)
 
 
 def quat_from_rotvec(rv: np.ndarray) -> np.ndarray:

@@ -317,6 +317,7 @@ class BatchWorldMPC(BatchConiMPC):
             self._ring = np.zeros((B, self._max_latency + 1, 23))
             self._ring_pos = np.zeros(B, dtype=np.int64)
             self._est = np.zeros((B, 23))
+            self._xr_n = np.zeros((B, self.N + 1, 10))  # each row's reference window in N
         rows = np.arange(B) if rows is None else np.asarray(rows, dtype=np.int64)
         seeds = [None] * len(rows) if seeds is None else list(seeds)
         for b, sd in zip(rows, seeds, strict=True):
@@ -390,11 +391,9 @@ class BatchWorldMPC(BatchConiMPC):
                 continue
             self._delayed(int(b), m[b])
         e = self._est
-        nb = np.zeros(B)
-        nn = np.zeros(B)
-        for b in np.flatnonzero(ok):  # np.linalg.norm of each row, as the single agent
-            nb[b] = float(np.linalg.norm(e[b, 6:10]))
-            nn[b] = float(np.linalg.norm(e[b, 16:20]))
+        # the single agent's arithmetic, row-wise (bit for bit)
+        nb = np.sqrt(e[:, 6] ** 2 + e[:, 7] ** 2 + e[:, 8] ** 2 + e[:, 9] ** 2)
+        nn = np.sqrt(e[:, 16] ** 2 + e[:, 17] ** 2 + e[:, 18] ** 2 + e[:, 19] ** 2)
         bad = ok & ~((nb > 1e-9) & (nn > 1e-9))
         status[bad] = SolveStatus.NON_FINITE_INPUT
         ok &= ~bad
@@ -405,8 +404,10 @@ class BatchWorldMPC(BatchConiMPC):
         s.x0[rows, 0:6] = e[rows, 0:6]
         s.x0[rows, 6:10] = e[rows, 6:10] / nb[rows, None]
         s.p[rows] = (0.0, 0.0, self.g, 0.0, 0.0, 0.0)
-        xr_n = np.empty((rows.size, self.N + 1, 10))
-        for i, b in enumerate(rows):
+        static = bool(self.task.static_reference)
+        for b in rows:  # the reference in N (kept for the episode where it is static)
+            if static and self._ref_filled[b]:
+                continue
             try:
                 xr, ur = self.task.ref_window(float(t[b]), n=self.N, dt=self.config.dt,
                                               env=int(b))
@@ -414,18 +415,20 @@ class BatchWorldMPC(BatchConiMPC):
                 status[b] = SolveStatus.EXCEPTION
                 ok[b] = False
                 continue
-            xr_n[i] = xr
+            self._xr_n[b] = xr
             s.uref[b] = ur
+            self._ref_filled[b] = True
         keep = ok[rows]
-        rows, xr_n = rows[keep], xr_n[keep]
+        rows = rows[keep]
+        xr_n = self._xr_n[rows]
         if rows.size == 0:
             return ok
         s.xref[rows] = self._to_world(xr_n, e[rows, 10:13], e[rows, 13:16],
                                       e[rows, 16:20] / nn[rows, None], e[rows, 20:23])
-        for b in rows:
-            if not (math.isfinite(s.xref[b].sum()) and math.isfinite(s.uref[b].sum())):
-                status[b] = SolveStatus.NON_FINITE_INPUT
-                ok[b] = False
+        fin = (np.isfinite(s.xref[rows].reshape(rows.size, -1).sum(axis=1))
+               & np.isfinite(s.uref[rows].reshape(rows.size, -1).sum(axis=1)))
+        status[rows[~fin]] = SolveStatus.NON_FINITE_INPUT
+        ok[rows[~fin]] = False
         return ok
 
     def _delayed(self, b: int, m: np.ndarray) -> None:
@@ -448,40 +451,15 @@ class BatchWorldMPC(BatchConiMPC):
 
     def _to_world(self, xr_n: np.ndarray, pos_n: np.ndarray, vel_n: np.ndarray,
                   q_n: np.ndarray, omega_n: np.ndarray) -> np.ndarray:
-        """WorldMPC._to_world on rows: ``xr_n (R, N+1, 10)``, the others ``(R, 3|4)``."""
-        from coni_gym.dynamics import quat_conj, quat_mul, quat_rotate
+        """WorldMPC._to_world on rows: ``xr_n (R, N+1, 10)``, the others ``(R, 3|4)`` (the
+        same compiled kernel, :func:`agents.world_mpc.world_reference`)."""
+        from agents.world_mpc import world_reference
 
-        k = self._k
-        R = xr_n.shape[0]
-        if self.motion_model == "constant-turn-rate":
-            yaw_rate = quat_rotate(q_n, omega_n)[:, 2]
-            ang = yaw_rate[:, None] * k
-            c, sn = np.cos(ang), np.sin(ang)
-            big = np.abs(yaw_rate) > 1e-9
-            yr = np.where(big, yaw_rate, 1.0)[:, None]
-            ic = np.where(big[:, None], sn / yr, k)
-            is_ = np.where(big[:, None], (1.0 - c) / yr, (0.5 * yaw_rate)[:, None] * k * k)
-            vx, vy = vel_n[:, 0:1], vel_n[:, 1:2]
-            pos = np.stack([pos_n[:, 0:1] + ic * vx - is_ * vy, pos_n[:, 1:2] + is_ * vx + ic * vy,
-                            pos_n[:, 2:3] + vel_n[:, 2:3] * k], axis=-1)
-            vel = np.stack([c * vx - sn * vy, sn * vx + c * vy,
-                            np.broadcast_to(vel_n[:, 2:3], c.shape)], axis=-1)
-            zero = np.zeros_like(ang)
-            dq = np.stack([np.cos(0.5 * ang), zero, zero, np.sin(0.5 * ang)], axis=-1)
-            q = quat_mul(dq, np.broadcast_to(q_n[:, None, :], dq.shape))
-            yaw3 = np.zeros((R, 3))
-            yaw3[:, 2] = yaw_rate
-            om = quat_rotate(quat_conj(q_n), yaw3)[:, None, :]
-        else:
-            pos = pos_n[:, None, :] + k[None, :, None] * vel_n[:, None, :]
-            vel = np.broadcast_to(vel_n[:, None, :], (R, k.size, 3))
-            q = np.broadcast_to(q_n[:, None, :], (R, k.size, 4))
-            om = np.zeros((R, 1, 3))
-        p_rel, v_rel = xr_n[..., 0:3], xr_n[..., 3:6]
         out = np.empty_like(xr_n)
-        out[..., 0:3] = pos + quat_rotate(q, p_rel)
-        out[..., 3:6] = vel + quat_rotate(q, v_rel + np.cross(om, p_rel))
-        out[..., 6:10] = quat_mul(q, xr_n[..., 6:10])
+        world_reference(np.ascontiguousarray(xr_n), np.ascontiguousarray(pos_n),
+                        np.ascontiguousarray(vel_n), np.ascontiguousarray(q_n),
+                        np.ascontiguousarray(omega_n), self._k,
+                        self.motion_model == "constant-turn-rate", out)
         return out
 
     def episode_stats(self, b: int) -> dict[str, Any]:

@@ -16,6 +16,10 @@ What it adds to the env for training (all optional, all off by default):
   value of staying in the air, about ``(alive + tracking + precision) / (1 - gamma)``).
 * plans cached by ``r`` rounded to ``plan_cache_step`` (5 cm) for the fixed-plan tasks with a
   randomised ``r`` (landing): re-planning at every reset otherwise dominates training.
+* ``idle_on_touchdown`` (on by default): once an env's skids have touched the pad
+  (``info["touchdown"]``, the landing gear's contact switch) its motors idle whatever the policy
+  says, as the evaluated agent (:class:`agents.sb3_policy.SB3Policy`) and the MPCs do; the
+  policy trains in the closed loop it is scored in.
 * a curriculum: :meth:`SB3VecEnv.set_curriculum` narrows the randomised ``v``, ``omega`` and
   ``r`` ranges to a fraction of their width (``low + level * (high - low)``).
 """
@@ -83,7 +87,7 @@ class SB3VecEnv(VecEnv):
     def __init__(self, env_cls: type, num_envs: int, action_scale: float = 0.5, seed: int = 0,
                  features: str = "v1", privileged: bool = False,
                  shaping: dict[str, float] | None = None, plan_cache_step: float = 0.05,
-                 **env_kwargs: Any) -> None:
+                 idle_on_touchdown: bool = True, **env_kwargs: Any) -> None:
         if features not in FEATURE_SETS:
             raise ValueError(f"features must be one of {sorted(FEATURE_SETS)}, got {features!r}")
         shaping = dict(shaping or {})
@@ -111,6 +115,8 @@ class SB3VecEnv(VecEnv):
         self._actions = np.zeros((num_envs, 4), np.float32)
         self._envs = np.arange(num_envs)
         self._prev_err = np.zeros(num_envs)
+        self.idle_on_touchdown = bool(idle_on_touchdown)
+        self._touched = np.zeros(num_envs, bool)
         # the full randomised ranges, for the curriculum
         self._full_ranges = {k: tuple(v) for k, v in self.runner._target_ranges.items()}
         if getattr(self.task, "r_range", None) is not None:
@@ -160,16 +166,21 @@ class SB3VecEnv(VecEnv):
     # -- VecEnv ------------------------------------------------------------------------------------
     def reset(self) -> np.ndarray:
         obs, _ = self.venv.reset(seed=self._seed)
+        self._touched[:] = False
         self._seed += self.num_envs  # a later reset() draws new episodes
         self._prev_err = np.linalg.norm(self.runner.rel[:, 0:3] - self.runner.ref[:, 0:3], axis=1)
         return self._observe(obs, self.runner.t, self._priv_now() if self.privileged else None)
 
     def step_async(self, actions: np.ndarray) -> None:
         self._actions = policy_to_env_action(actions, self.hover_action, self.action_scale)
+        if self.idle_on_touchdown and self._touched.any():
+            self._actions[self._touched] = (-1.0, 0.0, 0.0, 0.0)  # T_min, no body rates
 
     def step_wait(self) -> tuple[np.ndarray, np.ndarray, np.ndarray, list[dict[str, Any]]]:
         obs, reward, term, trunc, info = self.venv.step(self._actions)
         done = term | trunc
+        if "touchdown" in info:
+            self._touched = np.asarray(info["touchdown"], bool) & ~done
         err = np.asarray(info["tracking_error_true"], dtype=np.float64)
         reward = np.asarray(reward, dtype=np.float32)
         if self.shaping:

@@ -123,12 +123,17 @@ class TrainConfig:
     #: continue a run: its output directory (its best_model.zip, else model.zip, its curve and
     #: wall time carry on; the curriculum resumes at full ranges)
     resume: str | None = None
+    #: landing: the motors idle once the skids touch down (coni_gym.rl.sb3), as in evaluation
+    idle_on_touchdown: bool = True
 
     def validate(self) -> None:
         if self.algo not in ALGOS:
             raise ConfigError(f"algo must be one of {ALGOS}, got {self.algo!r}")
         if self.task not in TASK_ENVS:
             raise ConfigError(f"task must be one of {tuple(TASK_ENVS)}, got {self.task!r}")
+        if not isinstance(self.idle_on_touchdown, bool):
+            raise ConfigError(f"idle_on_touchdown must be true or false, got "
+                              f"{self.idle_on_touchdown!r}")
         if self.lr_schedule not in ("constant", "linear"):
             raise ConfigError(f"lr_schedule must be 'constant' or 'linear', got "
                               f"{self.lr_schedule!r}")
@@ -274,7 +279,7 @@ def train(cfg: TrainConfig, out: str | Path, progress: bool = True) -> dict[str,
     venv = SB3VecEnv(_env_cls(cfg.task), cfg.num_envs, action_scale=cfg.action_scale,
                      seed=cfg.seed, features=cfg.features, privileged=cfg.privileged,
                      shaping={**cfg.shaping, "gamma": cfg.algo_kwargs.get("gamma", 0.99)},
-                     **_vec_env_kwargs(cfg))
+                     idle_on_touchdown=cfg.idle_on_touchdown, **_vec_env_kwargs(cfg))
     algo_kwargs = dict(cfg.algo_kwargs)
     if cfg.lr_schedule == "linear":  # SB3 passes the remaining progress, 1 -> 0
         lr0 = float(algo_kwargs.get("learning_rate", 3e-4))
