@@ -119,24 +119,34 @@ def experiments_markdown(grids: dict[str, Any], thr: dict[str, Any], comp: dict[
               "on the real vehicles: the simulation has none of the real system's model "
               "errors, delays or estimator dynamics, so it reproduces the trends of the "
               "paper's simulation study, not its real-world errors."]
-    L += ["* **The fixed-plan trend is reproduced**: on Landing the error grows with ω and v as "
-          "in Figs. 5 and 7 (the plan is computed for a target at rest, as the paper does, so "
-          "the fictitious forces of a turning target are left to the feedback); see "
-          "[results_fixed_plan.md](results_fixed_plan.md) and the `table2-fixed-plan` and "
-          "`landing-heldout` splits of [the benchmark](benchmark.md). The full fixed-plan "
-          "grids are prepared (below) and are run once the contact model lands, which changes "
-          "what a landing's success means.", ""]
-    L += ["## The full fixed-point grids (step 0.1, 9261 episodes each)", "",
-          "`configs/sweeps/fixed_point.yaml` (CoNi-MPC) and `configs/sweeps/fixed_point_world"
-          ".yaml` (the world-frame MPC, constant-turn-rate predictor): HoverPoint, circle "
-          "target, r ∈ [0, 2], v ∈ [0, 2], ω ∈ [0.01, 2.01], paper noise, ideal profile, seed "
-          "0, one episode per configuration. The results are committed compactly as "
-          "`data/grids/fixed_point.parquet` and `data/grids/fixed_point_world.parquet` "
+    fpl = grids.get("fixed_plan", {})
+    fplw = grids.get("fixed_plan_world", {})
+    pbo, pbv = fpl.get("by_omega", {}), fpl.get("by_v", {})
+    if pbo:
+        L += [f"* **The fixed-plan trend is reproduced**: on Landing (full grid, r ∈ [3, 5]) "
+              f"CoNi-MPC's mean e_i grows with ω, {_f(pbo.get('0.01', {}).get('e'))} m at "
+              f"ω = 0.01, {_f(pbo.get('1.01', {}).get('e'))} m at 1.01 and "
+              f"{_f(pbo.get('2.01', {}).get('e'))} m at 2.01, and with v, "
+              f"{_f(pbv.get('0', {}).get('e'))} m at v = 0 and {_f(pbv.get('2', {}).get('e'))}"
+              " m at v = 2, as in Figs. 5 and 7: the plan is computed for a target at rest, as "
+              "the paper does, so the fictitious forces of a turning target are left to the "
+              f"feedback. {fpl.get('failures', '-')} of its {fpl.get('episodes', '-')} "
+              "configurations fail (mean e_i above 0.30 m or no landing that stayed landed; "
+              "the landing rule of [contact.md](contact.md)); see also "
+              "[results_fixed_plan.md](results_fixed_plan.md) and the `table2-fixed-plan` and "
+              "`landing-heldout` splits of [the benchmark](benchmark.md).", ""]
+    L += ["## The full grids (step 0.1, 9261 episodes each)", "",
+          "`configs/sweeps/fixed_point.yaml` and `configs/sweeps/fixed_plan.yaml` (CoNi-MPC), "
+          "`configs/sweeps/fixed_point_world.yaml` and `configs/sweeps/fixed_plan_world.yaml` "
+          "(the world-frame MPC, constant-turn-rate predictor): circle target, v ∈ [0, 2], "
+          "ω ∈ [0.01, 2.01], paper noise, ideal profile, seed 0, one episode per "
+          "configuration; HoverPoint with r ∈ [0, 2] (fixed point), Landing from r ∈ [3, 5] "
+          "(fixed plan). The results are committed compactly as `data/grids/<grid>.parquet` "
           "(one row per episode: r, v, ω, seed, both errors, failed, success, steps, "
-          "termination reason, control effort; the run's command, commit and wall time in "
-          "the `.json` beside each).", ""]
+          "termination reason, control effort; the run's command, commit, machine and times "
+          "in the `.json` beside each).", ""]
     L += _grid_rows(grids) + [""]
-    for g in (fp, fpw):
+    for g in (fp, fpw, fpl, fplw):
         for f in g.get("figures", []):
             L.append(f"![{Path(f).stem}]({f})")
     L += ["", "Each map panel is a distinct slice of the grid (the paper's ω = 0.31 and 0.71, "
@@ -158,26 +168,26 @@ def experiments_markdown(grids: dict[str, Any], thr: dict[str, Any], comp: dict[
               f"sessions share its 2 cores). The workers' CPU time per episode was "
               f"{bs.get('cpu_time_s_per_episode', 0):.3f} s, i.e. "
               f"{bs.get('full_grid_cpu_time_min', 0):.1f} min for the full grid if both cores "
-              "were its own (CPU time itself grows under contention: on an idle core a control "
-              "step costs about 0.1 ms, 13.9 M steps about 12 min on two).", ""]
+              "were its own.", ""]
     runs = [(n, g.get("run", {})) for n, g in grids.items() if isinstance(g, dict)]
     for n, run in runs:
         if run.get("wall_time_s"):
             cpu = run.get("cpu_time_min_on_2_cores")
             L.append(f"* The real `{n}` grid: {run['episodes']} episodes in "
-                     f"{run['wall_time_s'] / 60:.1f} min wall time ({run.get('load', '')})"
+                     f"{run['wall_time_s'] / 60:.1f} min wall time on {run.get('machine', '')} "
+                     f"({run.get('load', '')})"
                      + (f"; its workers' CPU time: {cpu:.1f} min on 2 cores" if cpu else "")
                      + ".")
-    L += ["", "Ray starts its workers at nice 15, so a sweep yields the CPU to other work: the "
-          "real grids ran while other sessions kept the load average at 4-8 on the 2 cores, "
-          "hence their wall time well above their CPU time."]
+    L += ["", "Ray starts its workers at nice 15, so a sweep yields the CPU to other work; each "
+          "grid's record (`data/grids/<name>.json`) has the load averages around its run."]
     L += ["", "Where the time goes: a sweep's episodes run batched. The episodes of a chunk "
           "(up to 32 of one range r) share one native vector env, and one compiled call "
           "(`rti_step_batch` in `agents/coni_mpc/rti.c`) runs all their real-time iterations "
-          "(linearisation and HPIPM QP, each row on its own solver handle) per control step, "
-          "so the Python around a solve is paid once per chunk: about 90 % of a worker's CPU "
-          "time is now the solver itself (about 0.09 ms a step on an idle core), which sets "
-          "the floor for 13.9 M control steps. Each row gets its own noise generator, seeded "
+          "(linearisation and QP, each row on its own solver handle) per control step, so the "
+          "Python around a solve is paid once per chunk. Most QPs of a flight have no input "
+          "bound active: one fixed-size Riccati recursion solves those exactly and HPIPM's "
+          "interior point runs only for the others (`qp_riccati_first`, "
+          "[coni_mpc.md](coni_mpc.md)). Each row gets its own noise generator, seeded "
           "as the single env seeds its own and drawn in the same order, so a batched row "
           "equals the same episode run alone, bit for bit (tests compare them). Ray workers "
           "run one numba/BLAS/torch thread each (`NUMBA_NUM_THREADS=1`, ...), since the "
@@ -199,15 +209,12 @@ def experiments_markdown(grids: dict[str, Any], thr: dict[str, Any], comp: dict[
         L += ["## CoNi-MPC and the world-frame MPC", "",
               "Both predictors side by side ([comparison.md](comparison.md)):", "",
               comparison_markdown(comp), ""]
-    L += ["## Prepared: the fixed-plan grids (Figs. 5 and 7)", "",
-          "    coni-gym sweep configs/sweeps/fixed_plan.yaml --out runs/sweeps/fixed_plan",
-          "    coni-gym sweep configs/sweeps/fixed_plan_world.yaml --out runs/sweeps/"
-          "fixed_plan_world",
-          "    python -c \"from coni_gym.experiments.figures import compact_grid as c; "
-          "c('runs/sweeps/fixed_plan', 'data/grids/fixed_plan.parquet'); "
-          "c('runs/sweeps/fixed_plan_world', 'data/grids/fixed_plan_world.parquet')\"",
-          "    coni-gym plot data/grids/fixed_plan.parquet --out docs/img",
-          "", "(resumable: rerun a killed sweep with the same command).", ""]
+    L += ["## Running the grids again", "",
+          "    python scripts/reproduce_docs.py --only grids --run-grids",
+          "",
+          "runs `coni-gym sweep configs/sweeps/<grid>.yaml` for the four grids (resumable: a "
+          "killed run goes on where it stopped), compacts each into `data/grids/<grid>.parquet` "
+          "with its record `data/grids/<grid>.json`, and redraws Figs. 4-7.", ""]
     return "\n".join(L) + "\n"
 
 
@@ -251,7 +258,8 @@ def readme_section(grids: dict[str, Any], thr: dict[str, Any], stamp: Any) -> st
             continue
         run = g.get("run", {})
         wall = f", ran in {run['wall_time_s'] / 60:.1f} min" if run.get("wall_time_s") else ""
-        rows.append(f"| full fixed-point grid (9261 episodes), {g['agent']} | mean e_i "
+        kind = "fixed-plan (Landing)" if g.get("task") == "landing" else "fixed-point"
+        rows.append(f"| full {kind} grid (9261 episodes), {g['agent']} | mean e_i "
                     f"{g['mean_tracking_error']:.3f} m (true {g['mean_tracking_error_true']:.3f}"
                     f"), failure rate {g['failure_rate']:.3f}{wall} | `coni-gym sweep "
                     f"configs/sweeps/{name}.yaml --out DIR` → [docs/experiments.md]"

@@ -292,6 +292,50 @@ def _compact(name: str, agent: str, ctx: dict[str, Any]) -> Path:
     return compact_grid(Path(ctx["runs"]) / name, ROOT / "data" / "grids" / f"{name}.parquet")
 
 
+def _write_grid_meta(name: str, sweep: dict[str, Any], runs: Path, load0: tuple[float, ...],
+                     ctx: dict[str, Any]) -> None:
+    """``data/grids/<name>.json``: how the committed grid was run. The wall time is the
+    sweep's own; a sweep that found every row done already (a resumed run) keeps the record
+    of the run that made them, or, where there is none, times the rows by their part files
+    (the first to the last written, plus the first chunk's own time). CPU time is the sum of
+    the rows' ``cpu_time_s``."""
+    import pandas as pd
+
+    meta_path = ROOT / "data" / "grids" / f"{name}.json"
+    if sweep.get("episodes_run", 0) == 0 and meta_path.exists():
+        return
+    parts = sorted(runs.glob("*.parquet"), key=lambda f: f.stat().st_mtime)
+    rows = pd.concat([pd.read_parquet(f, columns=["cpu_time_s", "wall_time_s"])
+                      for f in parts]) if parts else pd.DataFrame()
+    if sweep.get("episodes_run", 0) > 0:
+        wall, how = float(sweep["wall_time_s"]), "the sweep's wall time"
+    elif parts:
+        first = pd.read_parquet(parts[0], columns=["wall_time_s"])["wall_time_s"].sum()
+        wall = parts[-1].stat().st_mtime - parts[0].stat().st_mtime + float(first)
+        how = "from the part files' write times (the sweep had finished in an earlier run)"
+    else:
+        return
+    cpu = float(rows["cpu_time_s"].sum()) if len(rows) else float("nan")
+    model = "unknown CPU"
+    try:
+        for line in Path("/proc/cpuinfo").read_text().splitlines():
+            if line.startswith("model name"):
+                model = line.split(":", 1)[1].strip()
+                break
+    except OSError:
+        pass
+    meta = {"command": f"coni-gym sweep configs/sweeps/{name}.yaml --out DIR --json",
+            "commit": ctx["stamp"].commit, "episodes": int(len(rows)),
+            "errors": int(sweep.get("errors", 0)), "wall_time_s": wall, "wall_time_from": how,
+            "load": f"1/5/15-min load averages before {load0[0]:.2f} {load0[1]:.2f} "
+                    f"{load0[2]:.2f}, after {' '.join(f'{x:.2f}' for x in os.getloadavg())}",
+            "machine": f"{os.cpu_count()} CPUs ({model}), no GPU",
+            "cpu_time_s_per_episode": cpu / max(len(rows), 1),
+            "cpu_time_min_on_2_cores": cpu / 60.0 / 2.0,
+            "file": f"data/grids/{name}.parquet"}
+    meta_path.write_text(json.dumps(meta, indent=1) + "\n")
+
+
 def step_grids(ctx: dict[str, Any]) -> None:
     import numpy as np
     import pandas as pd
@@ -304,11 +348,16 @@ def step_grids(ctx: dict[str, Any]) -> None:
     for name, agent in GRIDS:
         if ctx["run_grids"] and not ctx["quick"]:
             t0 = time.perf_counter()
-            subprocess.run([sys.executable, "-m", "coni_gym.cli", "sweep",
-                            str(ROOT / "configs" / "sweeps" / f"{name}.yaml"), "--out",
-                            str(Path(ctx["runs"]) / name), "--json"], check=True)
+            load0 = os.getloadavg()
+            proc = subprocess.run([sys.executable, "-m", "coni_gym.cli", "sweep",
+                                   str(ROOT / "configs" / "sweeps" / f"{name}.yaml"), "--out",
+                                   str(Path(ctx["runs"]) / name), "--json"], check=True,
+                                  stdout=subprocess.PIPE, text=True)
             summary[f"{name}_run_time_s"] = time.perf_counter() - t0
+            lines = [ln for ln in proc.stdout.splitlines() if ln.startswith("{")]
+            sweep = json.loads(lines[-1]) if lines else {}
             _compact(name, agent, ctx)
+            _write_grid_meta(name, sweep, Path(ctx["runs"]) / name, load0, ctx)
         src = ROOT / "data" / "grids" / f"{name}.parquet"
         if not src.exists():
             print(f"grids: {src} missing (run with --run-grids)", file=sys.stderr)
