@@ -316,6 +316,9 @@ def test_reproduce_docs_quick_regenerates_and_stamps_every_file(tmp_path):
     assert "### table2-fixed-point" in board and "| coni-mpc |" in board
     assert "Split **field** was skipped" in board or "### field" in board
     assert "## Measured here" in (out / "README.md").read_text()
+    mpc_doc = (out / "coni_mpc.md").read_text()  # its measured section, regenerated
+    assert "## Measured here" in mpc_doc and "reproduce_docs.py --quick" in mpc_doc
+    assert "Fixed-point results against" in mpc_doc  # the rest of the page is kept
     from PIL import Image
 
     for png in (out / "img").glob("*.png"):

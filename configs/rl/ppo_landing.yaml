@@ -1,13 +1,14 @@
 # PPO on Landing over the paper's fixed-plan ranges: start range r in [3, 5] m, v in [0, 2] m/s,
 # omega in [0, 2] rad/s, circle, s-shape, random and deck targets, paper noise. Features v2
-# (the plan ahead), asymmetric actor-critic, a precision term and a touchdown bonus (the
-# episode ends at touchdown today, so without it hovering over the pad pays more than landing);
-# curriculum on r, v and omega over the first 40 %; at most 10 minutes of wall time.
-# Retrain when the landing contact and settle window land (the success rule changes).
+# (the plan ahead), asymmetric actor-critic, a precision term and a bonus for a landing that
+# stayed landed (without it hovering over the pad pays about as much as landing); curriculum
+# on v and omega over the first 40 %; at most 15 minutes of wall time. With contact and the
+# settle window: the motors idle once the skids touch down (idle_on_touchdown, as the MPCs and
+# the evaluated policy do), so the policy learns the approach and the touchdown.
 algo: ppo
 task: landing
 timesteps: 20000000
-max_wall_minutes: 10.0
+max_wall_minutes: 15.0
 seed: 0
 num_envs: 64
 env:
@@ -39,3 +40,4 @@ eval:
             [4.5, 1.5, 0.8, s-shape], [4.0, 1.0, 0.8, deck]]
   episodes: 1
 torch_threads: 1
+idle_on_touchdown: true
