@@ -21,7 +21,8 @@ Steps (all by default, in this order):
 * ``others``: the other docs' generators (``scripts/table2_fixed_point.py``,
   ``scripts/fixed_plan_results.py``, ``scripts/contact_report.py`` -> ``docs/contact.md``,
   ``scripts/field_calibration.py`` -> ``docs/field.md`` and the world-frame-IMU section of
-  ``docs/experiments.md``, ``scripts/viz_docs.py``) and their stamps.
+  ``docs/experiments.md``, ``scripts/rl_benchmark.py`` -> the results table of ``docs/rl.md``,
+  ``scripts/viz_docs.py``) and their stamps.
 
 ``--quick`` runs every step on tiny inputs (two short episodes a split, a sub-grid, no
 throughput runs, no ``others``) into ``--out`` (default: a temporary directory, never
@@ -572,10 +573,14 @@ def step_others(ctx: dict[str, Any]) -> None:
                             ("fixed_plan_results.py", ["docs/results_fixed_plan.md"]),
                             ("contact_report.py", []),  # docs/contact.md, its own stamp
                             ("field_calibration.py", []),  # docs/field.md, the IMU section
+                            ("rl_benchmark.py", []),  # the table in docs/rl.md
                             ("viz_docs.py", [])):
         print(f"others: {script}", file=sys.stderr)
-        subprocess.run([sys.executable, str(ROOT / "scripts" / script)], cwd=ROOT, check=True,
-                       stdout=subprocess.DEVNULL)
+        extra = (["--agents", "ppo,rlzoo_ppo_hover,coni-mpc,cascaded", "--cache", ""]
+                 if script == "rl_benchmark.py" else [])
+        subprocess.run([sys.executable, str(ROOT / "scripts" / script), *extra], cwd=ROOT,
+                       check=True, stdout=subprocess.DEVNULL,
+                       env={**os.environ, "PYTHONPATH": str(ROOT)})
         for rel in outputs:
             p = ROOT / rel
             if p.exists():

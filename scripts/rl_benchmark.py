@@ -5,10 +5,11 @@ table between the markers in ``docs/rl.md`` and ``docs/img/rl_curves.png``.
     PYTHONPATH=. .venv/bin/python scripts/rl_benchmark.py [--split NAME ...] [--agents a,b]
         [--episodes N] [--no-docs] [--json]
 
-The splits follow the benchmark issue's (random, s-shape and deck targets, (r, v, omega) drawn
-over the paper's ranges; the paper's Table II configurations) with fixed seeds of their own
-(2,000,000 and up), never a training or validation seed (training: 0..; validation during
-training: 10,000..). Until ``coni_gym.benchmark`` exists they are defined here.
+The splits are the benchmark suite's (``configs/benchmark/v1.yaml``, :mod:`coni_gym.benchmark`:
+the paper's Table II configurations, random, s-shape and deck targets with (r, v, omega) drawn
+over the paper's ranges, orbit and rings), scored by ``coni_gym.benchmark.run_benchmark``, so the
+numbers are the leaderboard's (``docs/benchmark.md``). Their seeds are fixed and never a
+training (0..) or validation (10,000..) seed.
 """
 
 from __future__ import annotations
@@ -22,50 +23,21 @@ import time
 from pathlib import Path
 from typing import Any
 
-import numpy as np
-
 ROOT = Path(__file__).resolve().parents[1]
 CHECKPOINTS = ROOT / "agents" / "checkpoints"
-TABLE_II_POINT = [(1.0, 1.0, 0.31), (1.0, 1.0, 0.71), (1.0, 0.3, 1.0), (1.0, 0.7, 1.0),
-                  (0.3, 1.0, 1.0), (0.7, 1.0, 1.0)]
-TABLE_II_PLAN = [(4.0, 1.0, 0.31), (4.0, 1.0, 0.71), (4.0, 0.3, 1.0), (4.0, 0.7, 1.0),
-                 (3.3, 1.0, 1.0), (3.7, 1.0, 1.0)]
-HELDOUT_TARGETS = ("random", "s-shape", "deck")
 
 
-def _drawn(task: str, seed: int, n: int, r: tuple[float, float] | None,
-           v: tuple[float, float], omega: tuple[float, float],
-           targets: tuple[str, ...]) -> list[dict[str, Any]]:
-    rng = np.random.default_rng(seed)
-    rows = []
-    for k in range(n):
-        row = {"task": task, "target": targets[k % len(targets)],
-               "v": round(float(rng.uniform(*v)), 3), "omega": round(float(rng.uniform(*omega)), 3),
-               "seed": seed + k}
-        if r is not None:
-            row["r"] = round(float(rng.uniform(*r)), 3)
-        rows.append(row)
-    return rows
+#: the suite's splits this page reports (the RL tasks' own)
+RL_SPLITS = ("table2-fixed-point", "hover-heldout", "table2-fixed-plan", "landing-heldout",
+             "orbit", "rings")
 
 
-def splits(episodes: int) -> dict[str, list[dict[str, Any]]]:
-    """Named lists of fixed episodes (``episodes`` per drawn split, 2 seeds per Table II row)."""
-    def table(task: str, cfgs: list[tuple[float, float, float]], seed: int) -> list[dict]:
-        return [{"task": task, "target": "circle", "r": r, "v": v, "omega": om,
-                 "seed": seed + 10 * i + k} for i, (r, v, om) in enumerate(cfgs) for k in range(2)]
+def splits() -> dict[str, list[dict[str, Any]]]:
+    """The suite's episodes of each split of :data:`RL_SPLITS`."""
+    from coni_gym.benchmark import load_suite
 
-    return {
-        "table2-fixed-point": table("hover", TABLE_II_POINT, 2_000_000),
-        "hover-heldout": _drawn("hover", 2_100_000, episodes, (1.0, 3.0), (0.0, 2.0), (0.0, 2.0),
-                                HELDOUT_TARGETS),
-        "table2-fixed-plan": table("landing", TABLE_II_PLAN, 2_200_000),
-        "landing-heldout": _drawn("landing", 2_300_000, episodes, (3.0, 5.0), (0.0, 2.0),
-                                  (0.0, 2.0), HELDOUT_TARGETS),
-        "orbit": _drawn("orbit", 2_400_000, episodes, None, (0.0, 2.0), (0.0, 1.0),
-                        ("circle", *HELDOUT_TARGETS)),
-        "rings": _drawn("rings", 2_500_000, episodes, None, (0.0, 0.3), (0.0, 0.3),
-                        ("s-shape", "circle", "random", "stationary")),
-    }
+    st = load_suite()
+    return {name: st.splits[name].episodes for name in RL_SPLITS if name in st.splits}
 
 
 def _agents_for(task: str, names: list[str]) -> list[str]:
@@ -104,37 +76,15 @@ def _fingerprint(rows: list[dict[str, Any]], agent: str) -> str:
     return h.hexdigest()[:12]
 
 
-def run_split(rows: list[dict[str, Any]], agent: str) -> dict[str, Any]:
-    from agents import make_agent
-    from coni_gym.evaluation import make_env, run_episode
+def run_split(split: str, agent: str) -> dict[str, Any]:
+    """The benchmark's summary of ``agent`` on ``split`` (with ``wall_time_s``)."""
+    from coni_gym.benchmark import run_benchmark
 
-    results = []
     t0 = time.perf_counter()
-    for row in rows:
-        kw: dict[str, Any] = {"target": row["target"], "noise": "paper"}
-        if row["target"] != "stationary":
-            kw["target_kwargs"] = {"v": row["v"], "omega": row["omega"]}
-        if "r" in row:
-            kw["r"] = row["r"]
-        env = make_env(row["task"], **kw)
-        ag = make_agent(_spec(agent), env)
-        m = run_episode(env, ag, seed=row["seed"])
-        results.append({**row, **{k: m.get(k) for k in (
-            "mean_tracking_error", "mean_tracking_error_true", "failed", "success", "steps",
-            "termination_reason", "touchdown", "touchdown_speed", "rings_passed")}})
-        env.close()
-    out = {"episodes": len(results), "wall_time_s": time.perf_counter() - t0}
-    for key in ("mean_tracking_error", "mean_tracking_error_true"):
-        out[key] = float(np.mean([r[key] for r in results]))
-    out["failure_rate"] = float(np.mean([r["failed"] for r in results]))
-    out["success_rate"] = float(np.mean([r["success"] for r in results]))
-    if rows[0]["task"] == "landing":
-        speeds = [r["touchdown_speed"] for r in results if r["touchdown"]]
-        out["touchdown_rate"] = float(np.mean([bool(r["touchdown"]) for r in results]))
-        out["touchdown_speed"] = float(np.mean(speeds)) if speeds else math.nan
-    if rows[0]["task"] == "rings":
-        out["rings_passed"] = float(np.mean([r["rings_passed"] for r in results]))
-    out["rows"] = results
+    res = run_benchmark(_spec(agent), splits=[split], progress=False)
+    out = dict(res["splits"][split])
+    out["wall_time_s"] = time.perf_counter() - t0
+    out["suite_version"] = res["version"]
     return out
 
 
@@ -185,9 +135,9 @@ def markdown(res: dict[str, Any], command: str) -> str:
     for split, by_agent in res["splits"].items():
         for agent, s in by_agent.items():
             extra = ""
-            if "touchdown_speed" in s:
+            if s.get("touchdown_speed") is not None:
                 extra = f"touchdown {s['touchdown_rate']:.0%}, {s['touchdown_speed']:.2f} m/s"
-            if "rings_passed" in s:
+            if s.get("rings_passed") is not None:
                 extra = f"rings passed {s['rings_passed']:.2f} / 4"
             lines.append(f"| {split} | {s['episodes']} | {agent} | {s['mean_tracking_error']:.3f}"
                          f" | {s['mean_tracking_error_true']:.3f} | {s['failure_rate']:.2f} | "
@@ -199,7 +149,6 @@ def main() -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--split", action="append", default=None)
     ap.add_argument("--agents", default="ppo,sac,rlzoo_ppo_hover,coni-mpc,cascaded")
-    ap.add_argument("--episodes", type=int, default=12, help="episodes of each drawn split")
     ap.add_argument("--no-docs", action="store_true", help="print only, write nothing")
     ap.add_argument("--cache", default="runs/rl_benchmark_cache.json",
                     help="per (split, agent) results reused when the split's episodes and the "
@@ -209,7 +158,7 @@ def main() -> int:
     import torch
 
     torch.set_num_threads(1)
-    all_splits = splits(args.episodes)
+    all_splits = splits()
     names = args.split or list(all_splits)
     bad = sorted(set(names) - set(all_splits))
     if bad:
@@ -224,7 +173,7 @@ def main() -> int:
         res["splits"][split] = {}
         for agent in _agents_for(rows[0]["task"], args.agents.split(",")):
             key = f"{split}|{agent}|{_fingerprint(rows, agent)}"
-            s = cache.get(key) or run_split(rows, agent)
+            s = cache.get(key) or run_split(split, agent)
             cache[key] = s
             if cache_path:
                 cache_path.parent.mkdir(parents=True, exist_ok=True)
