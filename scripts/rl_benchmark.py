@@ -127,8 +127,63 @@ def plot_curves(path: Path) -> list[str]:
     return [r.name for r in runs]
 
 
+#: the RL issue's goals per shipped policy: (split, metric, goal, "<=" or ">=")
+GOALS = {"hover": [("table2-fixed-point", "mean_tracking_error_true", 0.035, "<="),
+                   ("hover-heldout", "mean_tracking_error_true", 0.035, "<="),
+                   ("table2-fixed-point", "failure_rate", 0.0, "<="),
+                   ("hover-heldout", "failure_rate", 0.0, "<=")],
+         "landing": [("table2-fixed-plan", "success_rate", 0.9, ">="),
+                     ("landing-heldout", "success_rate", 0.9, ">=")],
+         "orbit": [("orbit", "failure_rate", 0.0, "<=")],
+         "rings": [("rings", "success_rate", 0.75, ">=")]}
+
+
+def training_table() -> list[str]:
+    """How each shipped policy was trained, from its checkpoint's ``summary.json`` (or, for the
+    rl-zoo3 one, its ``curve.json``)."""
+    lines = ["| policy | config (seed 0) | training | best checkpoint (validation set, seeds "
+             "10,000+) |", "| --- | --- | --- | --- |"]
+    for run in sorted(p for p in CHECKPOINTS.iterdir() if (p / "coni_gym.json").exists()):
+        meta = json.loads((run / "coni_gym.json").read_text())
+        summ = run / "summary.json"
+        if summ.exists():
+            s = json.loads(summ.read_text())
+            best = s.get("best") or {}
+            cfg = f"`configs/rl/{s['algo']}_{s['task']}.yaml`"
+            lines.append(
+                f"| {s['algo'].upper()} {s['task']} | {cfg} | {s['wall_time_s'] / 60:.1f} min, "
+                f"{s['timesteps'] / 1e6:.1f}M steps ({s['steps_per_s'] / 1e3:.1f}k steps/s) | "
+                + (f"{best['timesteps'] / 1e6:.1f}M steps: success {best['success']:.2f}, "
+                   f"e_true {best['error']:.3f} m" if best else "final") + " |")
+        elif (run / "curve.json").exists():
+            curve = json.loads((run / "curve.json").read_text())
+            last = curve[-1] if curve else {}
+            lines.append(f"| {meta.get('algo', '').upper()} {meta.get('task', '')} (rl-zoo3, "
+                         f"plain) | `configs/rl_zoo/ppo.yml` | {last.get('wall_s', 0) / 60:.1f} "
+                         f"min, {last.get('timesteps', 0) / 1e6:.1f}M steps | the final model "
+                         "(rl-zoo3 keeps no validation set) |")
+    return lines
+
+
+def goals_table(res: dict[str, Any]) -> list[str]:
+    """The shipped PPO policies against the RL issue's goals."""
+    lines = ["| task | split | metric | PPO | CoNi-MPC | goal | met |",
+             "| --- | --- | --- | --- | --- | --- | --- |"]
+    for task, checks in GOALS.items():
+        for split, metric, goal, op in checks:
+            by = res["splits"].get(split, {})
+            ppo, mpc = by.get("ppo", {}).get(metric), by.get("coni-mpc", {}).get(metric)
+            if ppo is None:
+                continue
+            met = ppo <= goal + 1e-12 if op == "<=" else ppo >= goal - 1e-12
+            lines.append(f"| {task} | {split} | {metric} | {ppo:.3f} | "
+                         f"{'-' if mpc is None else f'{mpc:.3f}'} | {op} {goal:g} | "
+                         f"{'yes' if met else 'no'} |")
+    return lines
+
+
 def markdown(res: dict[str, Any], command: str) -> str:
-    lines = [f"Made by `{command}` at commit {res['commit']} (paper noise, ideal profile; "
+    lines = [f"Made by `{command}` at commit {res['commit']} (the benchmark suite's splits, "
              "deterministic policies).", "",
              "| split | episodes | agent | e_mean est [m] | e_mean true [m] | failure rate | "
              "success rate | task metric |", "| --- | --- | --- | --- | --- | --- | --- | --- |"]
@@ -142,6 +197,9 @@ def markdown(res: dict[str, Any], command: str) -> str:
             lines.append(f"| {split} | {s['episodes']} | {agent} | {s['mean_tracking_error']:.3f}"
                          f" | {s['mean_tracking_error_true']:.3f} | {s['failure_rate']:.2f} | "
                          f"{s['success_rate']:.2f} | {extra} |")
+    lines += ["", "How each shipped policy was trained:", "", *training_table(), "",
+              "Against the goals of the RL issue (PPO, the shipped checkpoints):", "",
+              *goals_table(res)]
     return "\n".join(lines)
 
 

@@ -254,3 +254,27 @@ def test_shipped_policy_idles_on_touchdown_and_rejects_unknown_options():
     assert flying.tolist() != idle.tolist()
     with pytest.raises(ValueError, match="unknown option.*gain"):
         make_agent("ppo", env, gain=2.0)
+
+
+@pytest.mark.parametrize("idle", [True, False])
+def test_training_env_idles_on_touchdown(idle):
+    """In training, as in evaluation, the motors idle once the skids touch down: a policy that
+    keeps pushing up after touchdown still ends ``landed``; without the idle it lifts off."""
+    from coni_gym.envs.landing import LandingEnv
+    from coni_gym.rl.sb3 import SB3VecEnv
+
+    venv = SB3VecEnv(LandingEnv, 2, r=0.0, z0=0.06, noise="none", target="stationary",
+                     idle_on_touchdown=idle)
+    venv.reset()
+    reasons = set()
+    for _ in range(400):
+        # down until touchdown (-1 thrust around hover), then full thrust up
+        up = venv._touched[:, None] if idle else np.asarray(
+            venv.runner.task.touchdown, bool)[:, None]
+        act = np.where(up, [[1.0, 0.0, 0.0, 0.0]], [[-1.0, 0.0, 0.0, 0.0]]).astype(np.float32)
+        _, _, done, infos = venv.step(act)
+        for i in np.flatnonzero(done):
+            reasons.add(infos[i]["termination_reason"])
+        if done.all():
+            break
+    assert reasons == ({"landed"} if idle else reasons - {"landed"}) and reasons
