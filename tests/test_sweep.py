@@ -432,6 +432,11 @@ BATCH_CASES = [
      {"r": 0.5, "noise": "paper"}),
     ("coni-mpc", {}, "landing", {"r": 4.0, "noise": "paper", "sim_profile": "realistic",
                                   "randomize": True}),
+    # whole short landings: touchdown, the idle motors and the settle window, batched too
+    ("coni-mpc", {}, "landing", {"r": 0.5, "z0": 0.8, "noise": "paper",
+                                  "max_episode_steps": 600}),
+    ("world-mpc", {}, "landing", {"r": 0.5, "z0": 0.8, "noise": "paper",
+                                   "max_episode_steps": 600}),
 ]
 
 
@@ -445,7 +450,7 @@ def test_batched_rows_equal_the_same_episodes_run_alone(agent, akw, task, ekw):
     targets = [("circle", {"v": 1.0, "omega": 0.31}), ("s-shape", {"v": 0.5, "omega": 0.71}),
                ("random", {"v": 1.5, "omega": 1.0}), ("deck", {"v": 1.0, "omega": 0.5})]
     eps = [{"task": task, "target": t, "target_kwargs": k,
-            "env_kwargs": {**ekw, "max_episode_steps": 150}, "seed": 10 + i}
+            "env_kwargs": {"max_episode_steps": 150, **ekw}, "seed": 10 + i}
            for i, (t, k) in enumerate(targets)]
     alone = run_episodes(eps, agent, akw, batch=False)
     together = run_episodes(eps, agent, akw, batch=True)
@@ -456,7 +461,10 @@ def test_batched_rows_equal_the_same_episodes_run_alone(agent, akw, task, ekw):
     assert all(r.get("error") is None for r in a + b + c), [r.get("error") for r in a + b + c]
     assert a == b
     assert b[1:] == c
-    assert a[0]["steps"] == 150 or a[0]["terminated"]
+    assert a[0]["steps"] == ekw.get("max_episode_steps", 150) or a[0]["terminated"]
+    if ekw.get("max_episode_steps"):  # the whole landings: down and resting on the pad
+        assert all(r["touchdown"] for r in a), [r["termination_reason"] for r in a]
+        assert sum(r["termination_reason"] == "landed" for r in a) >= 3
 
 
 def test_chunks_hold_one_range_each_and_cover_every_spec(tmp_path):

@@ -80,6 +80,9 @@ class BatchConiMPC:
         self._a_scale = np.array([2.0 / (limits.t_max - limits.t_min), 1.0 / limits.w_max,
                                   1.0 / limits.w_max, 1.0 / limits.w_max])
         self._a_offset = np.array([limits.t_min, 0.0, 0.0, 0.0])
+        # the env action of T_min and no body rates (ConiMPC.u_idle)
+        self._idle_action = np.clip((np.array([limits.t_min, 0.0, 0.0, 0.0]) - self._a_offset)
+                                    * self._a_scale - np.array([1.0, 0.0, 0.0, 0.0]), -1, 1)
         self.started = np.zeros(B, dtype=np.bool_)
         self._ref_filled = np.zeros(B, dtype=np.bool_)
         self._steps = np.zeros(B, dtype=np.int64)
@@ -135,6 +138,11 @@ class BatchConiMPC:
             raise ValueError(f"obs must have shape ({B}, {OBS_DIM}), got {o.shape}")
         t = np.asarray(info["t"], dtype=float).reshape(B)
         status = np.full(B, _OK, dtype=np.int64)
+        # landing: rows whose skids are down idle their motors, no solve (ConiMPC._act)
+        idle = np.zeros(B, dtype=np.bool_)
+        if self.config.idle_on_touchdown and isinstance(info, Mapping) and "touchdown" in info:
+            idle = active & np.asarray(info["touchdown"], dtype=np.bool_).reshape(B)
+            active = active & ~idle
         ok = self._prepare(o, info, t, active, status)
         s = self.solver
         s.mode[:] = BatchedRTI.SKIP
@@ -157,6 +165,7 @@ class BatchConiMPC:
         action[:, 0] -= 1.0
         np.clip(action, -1.0, 1.0, out=action)
         action[~active] = 0.0
+        action[idle] = self._idle_action
         self._count(status, solved, active, t_start)
         return action.astype(np.float32)
 

@@ -174,7 +174,11 @@ def run_batch(episodes: list[dict[str, Any]], agent: str, agent_kwargs: dict[str
         results: list[dict[str, Any] | None] = [None] * B
         act_ms: list[list[float]] = [[] for _ in range(B)]
         while active.any():
-            info = runner.info() if needs_world else {"t": runner.t}
+            # what the single env's info carries that the agents read: the time, the task's
+            # own keys (landing: the skids' contact switch, "touchdown"), the world truth for
+            # the world-frame MPC
+            info = runner.info() if needs_world else {"t": runner.t,
+                                                      **runner.task.step_info(rows)}
             t0 = time.perf_counter()
             action = ag.act(runner.obs, info, active)
             share = 1e3 * (time.perf_counter() - t0) / int(active.sum())
