@@ -269,8 +269,8 @@ def write_field_doc(res: dict[str, Any], stamp: str, path: Path, args: argparse.
         "",
         "## Fixed plan (Landing, the paper's Table II right half)",
         "",
-        f"{args.episodes} episodes per configuration; the landing task as it stands on this "
-        "branch (touchdown ends the episode; the contact work changes that).",
+        f"{args.episodes} episodes per configuration; success is a landing that stayed landed "
+        "through the settle window (contact, [contact.md](contact.md)).",
         "",
         "| (r, v, ω) | paper [m] | field e_est [m] | deviation | field e_true [m] | success "
         "rate | ideal e_est [m] |",
