@@ -66,6 +66,29 @@ def score(model: Path, env_id: str, episodes: int) -> dict:
             "obs": agent.obs, "vecnormalize": agent.meta.get("vecnormalize")}
 
 
+def write_doc(res: dict, args: argparse.Namespace) -> None:
+    """The result as the table between the markers of ``docs/rl.md``, with its command."""
+    commit = subprocess.run(["git", "rev-parse", "--short", "HEAD"], cwd=ROOT, text=True,
+                            capture_output=True).stdout.strip() or "unknown"
+    shown = " ".join(a for a in sys.argv[1:])
+    n = res["episodes"]
+    wall = res["train_wall_time_s"]
+    lines = ["| run | steps | training wall time | success rate | e_mean true [m] | command |",
+             "| --- | --- | --- | --- | --- | --- |",
+             f"| seed {args.seed} | {(args.timesteps or 1_000_000) / 1e6:g}M | "
+             + (f"{wall / 60:.1f} min" if wall else "-")
+             + f" | {res['success_rate']:.2f} ({round(res['success_rate'] * n)}/{n}) | "
+             f"{res['mean_tracking_error_true']:.3f} | `PYTHONPATH=. .venv/bin/python "
+             f"scripts/rl_zoo_check.py {shown}` (commit {commit}) |"]
+    doc = ROOT / "docs" / "rl.md"
+    text = doc.read_text()
+    start, end = "<!-- rl-zoo-check:start -->", "<!-- rl-zoo-check:end -->"
+    if start in text and end in text:
+        text = text[:text.index(start) + len(start)] + "\n" + "\n".join(lines) + "\n" + \
+            text[text.index(end):]
+        doc.write_text(text)
+
+
 def main() -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--env", default="coni_gym/HoverPoint-v0")
@@ -77,6 +100,8 @@ def main() -> int:
     ap.add_argument("--out", default="runs/rl_zoo_check")
     ap.add_argument("--skip-training", action="store_true", help="score the newest saved run")
     ap.add_argument("--json", action="store_true")
+    ap.add_argument("--doc", action="store_true",
+                    help="write the result row between the rl-zoo-check markers of docs/rl.md")
     args = ap.parse_args()
     out = Path(args.out).resolve()
     cmd = train_command(args.env, out, args.seed, args.timesteps)
@@ -98,6 +123,8 @@ def main() -> int:
     res = {"env": args.env, "train_command": " ".join(cmd[1:]), "train_wall_time_s": wall,
            "model": str(model), **score(model, args.env, args.episodes), "goal": args.goal}
     res["passed"] = res["success_rate"] >= args.goal
+    if args.doc:
+        write_doc(res, args)
     if args.json:
         print(json.dumps(res, indent=1))
     else:
