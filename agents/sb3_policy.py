@@ -34,7 +34,7 @@ from stable_baselines3.common.utils import get_device
 from torch import nn
 
 from agents.sb3_features import FEATURE_SETS, policy_to_env_action
-from coni_gym.spec import OBS_DIM
+from coni_gym.spec import IDLE_ACTION, OBS_DIM
 
 CHECKPOINTS = Path(__file__).resolve().parent / "checkpoints"
 META_FILE = "coni_gym.json"
@@ -233,7 +233,7 @@ class SB3Policy:
         #: landing: once the skids touch down (``info["touchdown"]``, the landing gear's contact
         #: switch) the motors idle, as CoNi-MPC's and the cascaded controller's do
         self.idle_on_touchdown = idle_on_touchdown
-        self._idle = np.array([-1.0, 0.0, 0.0, 0.0], dtype=np.float32)  # T_min, no body rates
+        self._idle = np.array(IDLE_ACTION, dtype=np.float32)
         self.n_actor = int(self.meta.get("actor_obs_dim", 0)) or None
         self.fallbacks = 0  # malformed observations answered with hover
         self._safe = self.hover_action.astype(np.float32)

@@ -33,7 +33,15 @@ from agents.coni_mpc.agent import _as_limits, _real_time_budget
 from agents.coni_mpc.ocp import MpcConfig, load_mpc_config, u_ref_consistent
 from agents.coni_mpc.solver import BatchedRTI
 from agents.coni_mpc.status import STAT_INDEX, SolveStatus
-from coni_gym.spec import CONTROL_DT, GRAVITY, OBS_DIM, OBS_FIELDS, ActionLimits, check_number
+from coni_gym.spec import (
+    CONTROL_DT,
+    GRAVITY,
+    IDLE_ACTION,
+    OBS_DIM,
+    OBS_FIELDS,
+    ActionLimits,
+    check_number,
+)
 
 _REL = slice(OBS_FIELDS["rel_pos"][0], OBS_FIELDS["rel_quat"][1])
 _IMU = slice(OBS_FIELDS["imu_acc"][0], OBS_FIELDS["imu_gyro"][1])
@@ -80,9 +88,6 @@ class BatchConiMPC:
         self._a_scale = np.array([2.0 / (limits.t_max - limits.t_min), 1.0 / limits.w_max,
                                   1.0 / limits.w_max, 1.0 / limits.w_max])
         self._a_offset = np.array([limits.t_min, 0.0, 0.0, 0.0])
-        # the env action of T_min and no body rates (ConiMPC.u_idle)
-        self._idle_action = np.clip((np.array([limits.t_min, 0.0, 0.0, 0.0]) - self._a_offset)
-                                    * self._a_scale - np.array([1.0, 0.0, 0.0, 0.0]), -1, 1)
         self.started = np.zeros(B, dtype=np.bool_)
         self._ref_filled = np.zeros(B, dtype=np.bool_)
         self._steps = np.zeros(B, dtype=np.int64)
@@ -165,7 +170,7 @@ class BatchConiMPC:
         action[:, 0] -= 1.0
         np.clip(action, -1.0, 1.0, out=action)
         action[~active] = 0.0
-        action[idle] = self._idle_action
+        action[idle] = IDLE_ACTION  # ConiMPC.u_idle's action
         self._count(status, solved, active, t_start)
         return action.astype(np.float32)
 

@@ -35,6 +35,7 @@ from stable_baselines3.common.vec_env import VecEnv
 
 from agents.sb3_features import FEATURE_SETS, policy_features, policy_to_env_action, task_lookahead
 from coni_gym.envs.vector import ConiVectorEnv
+from coni_gym.spec import IDLE_ACTION
 
 #: entries of :func:`privileged_state`
 N_PRIVILEGED = 21
@@ -174,7 +175,7 @@ class SB3VecEnv(VecEnv):
     def step_async(self, actions: np.ndarray) -> None:
         self._actions = policy_to_env_action(actions, self.hover_action, self.action_scale)
         if self.idle_on_touchdown and self._touched.any():
-            self._actions[self._touched] = (-1.0, 0.0, 0.0, 0.0)  # T_min, no body rates
+            self._actions[self._touched] = IDLE_ACTION
 
     def step_wait(self) -> tuple[np.ndarray, np.ndarray, np.ndarray, list[dict[str, Any]]]:
         obs, reward, term, trunc, info = self.venv.step(self._actions)
