@@ -131,6 +131,7 @@ def obs_field(obs: np.ndarray, name: str) -> np.ndarray:
 #: the normalised action that idles the motors: T_min, no body rates (a landed drone's)
 IDLE_ACTION = (-1.0, 0.0, 0.0, 0.0)
 
+
 @dataclass(frozen=True)
 class ActionLimits:
     """Affine map of ``Box(-1, 1, (4,))`` to ``T in [t_min, t_max]`` (m/s^2) and body rates
