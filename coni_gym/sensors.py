@@ -37,7 +37,7 @@ from typing import Any
 import numpy as np
 from numba import njit, prange
 
-from coni_gym._jit import batched, quat_product_jit, quat_rot
+from coni_gym._jit import PARALLEL_MIN_ENVS, batched, quat_product_jit, quat_rot
 from coni_gym.spec import CONTROL_DT, check_number
 
 #: layout of one measurement row: rel(10) = p, v, q_NB; imu(6) = acc, gyro
@@ -226,34 +226,39 @@ def resolve_noise(noise: Any = None, profile_noise: Any = None,
 def relative_truth(drone, tgt, g, rel, imu):
     """True relative state ``rel`` (B, 10) and exact IMU ``imu`` (B, 6) from world states."""
     for b in prange(drone.shape[0]):
-        d = drone[b]
-        t = tgt[b]
-        nw, nx, ny, nz = t[9], t[10], t[11], t[12]
-        # R_WN; p = R_WN^T (t_B - t_N)
-        r00, r01, r02, r10, r11, r12, r20, r21, r22 = quat_rot(nw, nx, ny, nz)
-        dx, dy, dz = d[0] - t[0], d[1] - t[1], d[2] - t[2]
-        ux, uy, uz = d[3] - t[3], d[4] - t[4], d[5] - t[5]
-        px = r00 * dx + r10 * dy + r20 * dz
-        py = r01 * dx + r11 * dy + r21 * dz
-        pz = r02 * dx + r12 * dy + r22 * dz
-        ox, oy, oz = t[13], t[14], t[15]
-        rel[b, 0], rel[b, 1], rel[b, 2] = px, py, pz
-        rel[b, 3] = r00 * ux + r10 * uy + r20 * uz - (oy * pz - oz * py)
-        rel[b, 4] = r01 * ux + r11 * uy + r21 * uz - (oz * px - ox * pz)
-        rel[b, 5] = r02 * ux + r12 * uy + r22 * uz - (ox * py - oy * px)
-        # q_NB = conj(q_WN) (x) q_WB
-        qw, qx, qy, qz = quat_product_jit((nw, -nx, -ny, -nz), (d[6], d[7], d[8], d[9]))
-        if qw < 0.0:  # one hemisphere, for readability only: q and -q are one attitude
-            qw, qx, qy, qz = -qw, -qx, -qy, -qz
-        rel[b, 6], rel[b, 7], rel[b, 8], rel[b, 9] = qw, qx, qy, qz
-        ax, ay, az = t[6], t[7], t[8] + g
-        imu[b, 0] = r00 * ax + r10 * ay + r20 * az
-        imu[b, 1] = r01 * ax + r11 * ay + r21 * az
-        imu[b, 2] = r02 * ax + r12 * ay + r22 * az
-        imu[b, 3], imu[b, 4], imu[b, 5] = ox, oy, oz
+        relative_truth_row(drone[b], tgt[b], g, rel[b], imu[b])
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
+def relative_truth_row(d, t, g, rel, imu):
+    """One env's true relative state ``rel`` (10,) and exact IMU ``imu`` (6,) from the drone's
+    and the target's world states ``d`` and ``t``."""
+    nw, nx, ny, nz = t[9], t[10], t[11], t[12]
+    # R_WN; p = R_WN^T (t_B - t_N)
+    r00, r01, r02, r10, r11, r12, r20, r21, r22 = quat_rot(nw, nx, ny, nz)
+    dx, dy, dz = d[0] - t[0], d[1] - t[1], d[2] - t[2]
+    ux, uy, uz = d[3] - t[3], d[4] - t[4], d[5] - t[5]
+    px = r00 * dx + r10 * dy + r20 * dz
+    py = r01 * dx + r11 * dy + r21 * dz
+    pz = r02 * dx + r12 * dy + r22 * dz
+    ox, oy, oz = t[13], t[14], t[15]
+    rel[0], rel[1], rel[2] = px, py, pz
+    rel[3] = r00 * ux + r10 * uy + r20 * uz - (oy * pz - oz * py)
+    rel[4] = r01 * ux + r11 * uy + r21 * uz - (oz * px - ox * pz)
+    rel[5] = r02 * ux + r12 * uy + r22 * uz - (ox * py - oy * px)
+    # q_NB = conj(q_WN) (x) q_WB
+    qw, qx, qy, qz = quat_product_jit((nw, -nx, -ny, -nz), (d[6], d[7], d[8], d[9]))
+    if qw < 0.0:  # one hemisphere, for readability only: q and -q are one attitude
+        qw, qx, qy, qz = -qw, -qx, -qy, -qz
+    rel[6], rel[7], rel[8], rel[9] = qw, qx, qy, qz
+    ax, ay, az = t[6], t[7], t[8] + g
+    imu[0] = r00 * ax + r10 * ay + r20 * az
+    imu[1] = r01 * ax + r11 * ay + r21 * az
+    imu[2] = r02 * ax + r12 * ay + r22 * az
+    imu[3], imu[4], imu[5] = ox, oy, oz
+
+
+@njit(cache=True, inline="always")
 def _imu_truth(imu, tgt, model, out):
     """The exact reading of the IMU as mounted and reported: ``out`` (6,) from the reading at the
     N origin in N (``imu``), the lever arm (``beta x r + Omega x (Omega x r)``) and the frame."""
@@ -274,7 +279,7 @@ def _imu_truth(imu, tgt, model, out):
     out[0], out[1], out[2], out[3], out[4], out[5] = ax, ay, az, ox, oy, oz
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def _noisy(rel, imu, z, sp, sv, sa, sacc, sgyro, bias, out):
     """One noisy measurement row ``out`` (MEAS_DIM,) from the truth ``rel`` and ``imu`` (the
     IMU's own truth), standard normals ``z`` and the standard deviations of this step."""
@@ -369,6 +374,22 @@ def sense(rel, imu, tgt, z, drop_u, model, bias, latency, dropout, ring, ring_po
             imu_filt[b, i] = acc / win
 
 
+#: blocks of rows whose normals a large batch draws in parallel (fixed: results must not depend
+#: on the machine's thread count)
+NOISE_CHUNKS = 4
+
+
+@njit(cache=True, parallel=True)
+def _normals_in_blocks(gens, z, edges):
+    """Fill rows ``edges[c]:edges[c + 1]`` of ``z`` from generator ``gens[c]``, blocks in
+    parallel (each block's numbers come from its own generator, in order)."""
+    for c in prange(len(gens)):
+        g = gens[c]
+        for i in range(edges[c], edges[c + 1]):
+            for j in range(z.shape[1]):
+                z[i, j] = g.standard_normal()
+
+
 class Sensors:
     """The onboard measurements of ``num_envs`` envs: noise, bias, latency buffer, update rate,
     IMU filter (the sensor model ``noise``, a :class:`NoiseConfig`).
@@ -403,6 +424,22 @@ class Sensors:
         self._drop = np.ones(B)
         self._no_prefill = np.zeros(B, dtype=np.bool_)
         self._sense = sense.pick(B)
+        self._chunk_src: np.random.Generator | None = None
+        self._chunk_rngs: tuple[np.random.Generator, ...] = ()
+        self._chunk_edges = np.linspace(0, B, NOISE_CHUNKS + 1).astype(np.int64)
+
+    def _draw_normals(self, rng: np.random.Generator) -> None:
+        """This step's standard normals ``_z`` (float32: far finer than the noise levels they
+        scale). A large batch draws them in :data:`NOISE_CHUNKS` fixed blocks of rows, each from
+        its own child of ``rng``, the blocks in parallel: the numbers depend on the seed and the
+        batch size only, never on the thread count."""
+        z = self._z
+        if z.shape[0] < PARALLEL_MIN_ENVS:
+            rng.standard_normal(out=z, dtype=np.float32)
+            return
+        if self._chunk_src is not rng:  # a new noise stream: its children, once
+            self._chunk_src, self._chunk_rngs = rng, tuple(rng.spawn(NOISE_CHUNKS))
+        _normals_in_blocks(self._chunk_rngs, z, self._chunk_edges)
 
     def measure(self, rel: np.ndarray, imu_exact: np.ndarray, target_state: np.ndarray,
                 latency: np.ndarray, rng: np.random.Generator, active: np.ndarray,
@@ -410,14 +447,19 @@ class Sensors:
         """One measurement of the ``active`` envs from the truth (the relative state, the
         exact IMU at the N origin and the target's world state); ``reset`` draws the episode's
         biases and pre-fills the latency buffer and the IMU filter with the first reading."""
-        if reset and self.noise.has_bias:
-            draw = rng.standard_normal(self.bias.shape) * self._bias_sigma
-            self.bias[active] = draw[active]
-        if self._noise_on:
-            # float32 draws: twice as fast, and far finer than the noise levels they scale
-            rng.standard_normal(out=self._z, dtype=np.float32)
-        if self.dropout > 0:
-            self._drop[:] = rng.random(self._drop.shape[0])
+        if reset:  # draws for the envs that start an episode only (a few rows of a batch)
+            rows = np.flatnonzero(active)
+            if self.noise.has_bias:
+                self.bias[rows] = rng.standard_normal((rows.size, 9)) * self._bias_sigma
+            if self._noise_on:
+                self._z[rows] = rng.standard_normal((rows.size, N_NOISE), dtype=np.float32)
+            if self.dropout > 0:
+                self._drop[rows] = rng.random(rows.size)
+        else:
+            if self._noise_on:
+                self._draw_normals(rng)
+            if self.dropout > 0:
+                self._drop[:] = rng.random(self._drop.shape[0])
         self._sense(rel, imu_exact, target_state, self._z, self._drop, self._model,
                     self.bias, latency, self.dropout, self._buf, self._buf_pos,
                     self._imu_buf, self._imu_pos, self._est_clock, self._scratch, self.est,

@@ -62,7 +62,7 @@ _GL_WEIGHTS = np.array(
 )
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def _planar_commanded(prm, t):
     """Speed, its rate, heading, yaw rate and yaw acceleration of the commanded planar motion."""
     kind = int(prm[_KIND])
@@ -90,7 +90,7 @@ def _planar_commanded(prm, t):
     return 0.0, 0.0, yaw0, 0.0, 0.0
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def _planar(prm, t):
     """Speed, its rate, heading, yaw rate and yaw acceleration of the planar motion as driven:
     the commanded one, with this episode's vehicle errors when it has them."""
@@ -114,13 +114,13 @@ def _planar(prm, t):
     return s, sd, yaw, yr, ya
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def _planar_velocity(prm, t):
     s, _, yaw, _, _ = _planar(prm, t)
     return s * math.cos(yaw), s * math.sin(yaw)
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def advance_planar(prm, t0, xy, t1):
     """Advance the planar position from ``t0`` to ``t1`` in place: closed form for a circle
     as commanded (and rest), 5-node Gauss-Legendre quadrature of the exact velocity otherwise."""
@@ -147,16 +147,18 @@ def advance_planar(prm, t0, xy, t1):
     xy[1] += half * dy
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def target_state(prm, t, xy, out):
     """Fill ``out`` (19,) with the exact target state at time ``t`` given the planar position."""
     s, sd, yaw, yr, ya = _planar(prm, t)
-    c, sn = math.cos(yaw), math.sin(yaw)
+    # the heading's cosine and sine from the half angle's (the attitude quaternion's)
+    ch, sh = math.cos(0.5 * yaw), math.sin(0.5 * yaw)
+    c, sn = (ch - sh) * (ch + sh), 2.0 * sh * ch
     out[0], out[1], out[2] = xy[0], xy[1], DECK_HEIGHT
     out[3], out[4], out[5] = s * c, s * sn, 0.0
     out[6], out[7], out[8] = sd * c - s * yr * sn, sd * sn + s * yr * c, 0.0
     if prm[_DECK] <= 0.5:  # planar: a yaw-only attitude, rates about z
-        out[9], out[10], out[11], out[12] = math.cos(0.5 * yaw), 0.0, 0.0, math.sin(0.5 * yaw)
+        out[9], out[10], out[11], out[12] = ch, 0.0, 0.0, sh
         out[13], out[14], out[15] = 0.0, 0.0, yr
         out[16], out[17], out[18] = 0.0, 0.0, ya
         return
@@ -172,7 +174,7 @@ def target_state(prm, t, xy, out):
         out[5] = ah * w * math.cos(ph)
         out[8] = -ah * w * w * math.sin(ph)
     # q_WN = qz(yaw) qy(pitch) qx(roll)
-    cy, sy = math.cos(0.5 * yaw), math.sin(0.5 * yaw)
+    cy, sy = ch, sh
     cp, sp = math.cos(0.5 * th), math.sin(0.5 * th)
     cr, sr = math.cos(0.5 * phi), math.sin(0.5 * phi)
     out[9] = cy * cp * cr + sy * sp * sr
@@ -191,19 +193,26 @@ def target_state(prm, t, xy, out):
                - yr * dth * cphi * sth)
 
 
+@njit(cache=True, inline="always")
+def advance_target(prm, t0, dt, xy, out):
+    """One target from ``t0`` to ``t0 + dt``: its planar position ``xy`` and exact state ``out``
+    in place (a scripted target's state comes from its table, by the caller); returns the new
+    time."""
+    t1 = t0 + dt
+    if int(prm[_KIND]) != KIND_SCRIPTED:
+        advance_planar(prm, t0, xy, t1)
+        target_state(prm, t1, xy, out)
+    return t1
+
+
 @batched
 def step_targets(prm, t, steps, dt, xy, out, active):
-    """Batched: advance the time ``t``, the step count and the planar position of every active
-    env by ``dt`` and fill its exact state (scripted targets: from their table, by the caller)."""
+    """Batched: advance the time ``t``, the step count and the target of every active env by
+    ``dt`` (:func:`advance_target`)."""
     for b in prange(prm.shape[0]):
-        if not active[b]:
-            continue
-        t1 = t[b] + dt
-        if int(prm[b, _KIND]) != KIND_SCRIPTED:
-            advance_planar(prm[b], t[b], xy[b], t1)
-            target_state(prm[b], t1, xy[b], out[b])
-        t[b] = t1
-        steps[b] += 1
+        if active[b]:
+            t[b] = advance_target(prm[b], t[b], dt, xy[b], out[b])
+            steps[b] += 1
 
 
 # ---------------------------------------------------------------------------------------------

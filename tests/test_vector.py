@@ -134,3 +134,77 @@ def test_parallel_build_gives_the_same_rows():
         obs_v, *_ = vec.step(a)
         o, *_ = single.step(a[300])
     np.testing.assert_array_equal(obs_v[300], o)
+
+
+_NOISE_SCRIPT = """
+import sys
+import numpy as np
+import gymnasium as gym
+import coni_gym  # noqa: F401
+vec = gym.make_vec("coni_gym/HoverPoint-v0", num_envs=600, vectorization_mode="vector_entry_point",
+                   noise="paper")
+vec.reset(seed=5)
+a = np.tile(vec.core.hover_action, (600, 1)).astype(np.float32)
+for _ in range(20):
+    obs, *_ = vec.step(a)
+np.save(sys.argv[1], obs)
+"""
+
+
+@pytest.mark.slow
+def test_large_batch_noise_does_not_depend_on_the_thread_count(tmp_path):
+    # a large batch draws its normals in fixed blocks on several threads: the same seed must give
+    # the same numbers with one numba thread as with all of them
+    import os
+    import subprocess
+    import sys
+
+    script = tmp_path / "noise.py"
+    script.write_text(_NOISE_SCRIPT)
+    outs = []
+    for threads in ("1", str(max(2, os.cpu_count() or 2))):
+        out = tmp_path / f"obs{threads}.npy"
+        env = dict(os.environ, NUMBA_NUM_THREADS=threads)
+        p = subprocess.run([sys.executable, str(script), str(out)], env=env,
+                           capture_output=True, text=True, timeout=300)
+        assert p.returncode == 0, p.stderr[-2000:]
+        outs.append(np.load(out))
+    np.testing.assert_array_equal(outs[0], outs[1])
+    # and the rows' noise differs (each row its own draws), so the check is not vacuous
+    assert np.abs(outs[0][0] - outs[0][1]).max() > 0
+
+
+def test_fused_world_step_equals_the_separate_kernels():
+    # World.step's one-pass kernel (drone, target, truth per row) against the three kernels it
+    # fuses, run on a copy of the same state: the same numbers (to rounding: the compiler may
+    # order a sum differently in the fused loop)
+    from coni_gym.sensors import relative_truth
+    from coni_gym.sim.quadrotor import integrate_drones
+    from coni_gym.targets import step_targets
+
+    vec = _make_vec(8, noise="paper", target="deck", sim_profile="realistic")
+    vec.reset(seed=2)
+    rng = np.random.default_rng(0)
+    for _ in range(30):
+        vec.step(rng.uniform(-0.3, 0.3, (8, 4)).astype(np.float32))
+    w = vec.core.world
+    cmd = vec.core.cmd.copy()
+    act = np.ones(8, np.bool_)
+    act[3] = False
+    copies = {k: getattr(w, k).copy() for k in ("drone", "target_state", "t", "steps",
+                                                "target_xy", "rel", "imu_exact")}
+    before = w.drone.copy()
+    w.step(cmd, act)
+    c = copies
+    integrate_drones(c["drone"], cmd, w.drone_params, w.g, w.dt, w.n_substeps, act,
+                     c["target_state"], w._contact)
+    step_targets(w.target_params, c["t"], c["steps"], w.dt, c["target_xy"], c["target_state"],
+                 act)
+    rel, imu = c["rel"], c["imu_exact"]
+    rows = np.flatnonzero(act)
+    r2, i2 = np.empty((rows.size, 10)), np.empty((rows.size, 6))
+    relative_truth(c["drone"][rows], c["target_state"][rows], w.g, r2, i2)
+    rel[rows], imu[rows] = r2, i2
+    for k, v in c.items():
+        np.testing.assert_allclose(getattr(w, k), v, rtol=1e-13, atol=1e-14, err_msg=k)
+    assert not np.array_equal(w.drone, before)  # the drones moved

@@ -20,8 +20,9 @@ from pathlib import Path
 from typing import Any
 
 import numpy as np
-from numba import njit
+from numba import njit, prange
 
+from coni_gym._jit import batched
 from coni_gym.sensors import Sensors, resolve_noise
 from coni_gym.sim.contact import make_contact
 from coni_gym.sim.profiles import make_sim_profile
@@ -84,11 +85,11 @@ def _accumulate(metrics, active, max_steps, steps, sums, done, reward, terminate
     return any_done
 
 
-@njit(cache=True)
+@batched
 def _observe(est, imu_filt, ref, metrics, active, lo, hi, obs):
     """The observation of every active env (all onboard: estimate, filtered IMU, reference),
     clipped into the observation box; zeros for a non-finite state."""
-    for b in range(est.shape[0]):
+    for b in prange(est.shape[0]):
         if not active[b]:
             continue
         ok = True
@@ -211,6 +212,7 @@ class EpisodeRunner:
         self._reward = np.zeros(B)
         self._terminated = np.zeros(B, dtype=np.bool_)
         self._truncated = np.zeros(B, dtype=np.bool_)
+        self._observe = _observe.pick(B)
         # the task's own info entries and episode metrics, when it overrides the hooks
         self._task_info = type(task).step_info is not Task.step_info
         self._task_metrics = type(task).episode_metrics is not Task.episode_metrics
@@ -288,8 +290,8 @@ class EpisodeRunner:
         self.sensors.measure(self.world.rel, self.world.imu_exact, self.world.target_state,
                              self.world.latency, noise_rng, mask, reset=True)
         self.task.score(self, mask)
-        _observe(self.sensors.est, self.sensors.imu_filt, self.ref, self.metrics, mask,
-                 _OBS_LOW, _OBS_HIGH, self.obs)
+        self._observe(self.sensors.est, self.sensors.imu_filt, self.ref, self.metrics, mask,
+                      _OBS_LOW, _OBS_HIGH, self.obs)
         self.ep_steps[envs] = 0
         self.ep_sums[envs] = 0.0
         self.started[envs] = True
@@ -317,8 +319,8 @@ class EpisodeRunner:
         if not self.task.static_reference:
             self.task.reference_now(self.world.t, self.ref)
         self.task.score(self, act)
-        _observe(self.sensors.est, self.sensors.imu_filt, self.ref, self.metrics, act,
-                 _OBS_LOW, _OBS_HIGH, self.obs)
+        self._observe(self.sensors.est, self.sensors.imu_filt, self.ref, self.metrics, act,
+                      _OBS_LOW, _OBS_HIGH, self.obs)
         self._any_done = _accumulate(self.metrics, act, self.max_episode_steps, self.ep_steps,
                                      self.ep_sums, self.done, self._reward, self._terminated,
                                      self._truncated)
@@ -369,42 +371,91 @@ class EpisodeRunner:
         int: Python floats and small arrays) or for all (``rows = slice(None)``: arrays over
         envs). One definition for both env kinds; nothing aliases the live state."""
         one = isinstance(rows, int | np.integer)
-        # metric columns first: m[M_ERR_EST] is one value (a row) or one array (all rows)
-        m = self.metrics[rows].tolist() if one else self.metrics.T.copy()
         se, w = self.sensors, self.world
-        # one copy of everything, then views into it
-        x = np.concatenate([se.est[rows], se.imu_filt[rows], se.imu_raw[rows], w.rel[rows],
-                            self.ref[rows], self.cmd[rows], w.drone[rows], w.target_state[rows]],
-                           axis=-1)
-        sens, w = x[..., 0:22], x[..., 22:]
-        term = m[M_TERM]
+        # one fresh copy of every array entry (the layout in _INFO_COLUMNS), then views into it
+        if one:
+            x = np.empty(_INFO_WIDTH)
+            _gather_info_row(se.est, se.imu_filt, se.imu_raw, w.rel, self.ref, self.cmd,
+                             w.drone, w.target_state, int(rows), x)
+            m = self.metrics[rows].tolist()  # metric columns: one value each
+            t: Any = float(self.world.t[rows])
+            term = m[M_TERM]
+            reason: Any = TERM_REASONS[int(term)]
+        else:
+            x = np.empty((self.num_envs, _INFO_WIDTH))
+            _gather_info.pick(self.num_envs)(se.est, se.imu_filt, se.imu_raw, w.rel, self.ref,
+                                             self.cmd, w.drone, w.target_state, x)
+            m = self.metrics.T.copy()  # metric columns: one array each
+            t = self.world.t.copy()
+            term = m[M_TERM]
+            reason = _REASONS[term.astype(np.int64)]
+        v = {name: (x[a:b] if one else x[:, a:b]) for name, (a, b) in _INFO_COLUMNS.items()}
         info: dict[str, Any] = {
-            "t": float(self.world.t[rows]) if one else self.world.t.copy(),
+            "t": t,
             "tracking_error": m[M_ERR_EST],
             "tracking_error_true": m[M_ERR_TRUE],
-            "rel_state": w[..., 0:10],
-            "rel_state_est": sens[..., 0:10],
-            "imu": {"acc": sens[..., 10:13], "gyro": sens[..., 13:16]},
-            "imu_raw": {"acc": sens[..., 16:19], "gyro": sens[..., 19:22]},
-            "ref": w[..., 10:20],
-            "command": w[..., 20:24],
-            "termination_reason": (TERM_REASONS[int(term)] if one
-                                   else _REASONS[term.astype(np.int64)]),
+            "rel_state": v["rel_state"],
+            "rel_state_est": v["rel_state_est"],
+            "imu": {"acc": v["imu_acc"], "gyro": v["imu_gyro"]},
+            "imu_raw": {"acc": v["imu_raw_acc"], "gyro": v["imu_raw_gyro"]},
+            "ref": v["ref"],
+            "command": v["command"],
+            "termination_reason": reason,
         }
         for name, col in REWARD_TERMS.items():
             info[f"reward_{name}"] = m[col]
-        d, ts = w[..., 24:38], w[..., 38:57]
+        thrust = x[_THRUST_COLUMN] if one else x[:, _THRUST_COLUMN]
         info["world"] = {
-            "drone": {"pos": d[..., 0:3], "vel": d[..., 3:6], "quat": d[..., 6:10],
-                      "body_rate": d[..., 10:13],
-                      "thrust": float(d[13]) if one else d[..., 13]},
-            "target": {"pos": ts[..., 0:3], "vel": ts[..., 3:6], "acc": ts[..., 6:9],
-                       "quat": ts[..., 9:13], "omega": ts[..., 13:16], "beta": ts[..., 16:19]},
+            "drone": {"pos": v["drone_pos"], "vel": v["drone_vel"], "quat": v["drone_quat"],
+                      "body_rate": v["drone_body_rate"],
+                      "thrust": float(thrust) if one else thrust},
+            "target": {"pos": v["target_pos"], "vel": v["target_vel"], "acc": v["target_acc"],
+                       "quat": v["target_quat"], "omega": v["target_omega"],
+                       "beta": v["target_beta"]},
         }
         if self._task_info:
             extra = self.task.step_info(np.atleast_1d(np.arange(self.num_envs)[rows]))
-            for k, v in extra.items():
-                info[k] = v[0].item() if one else v
+            for k, val in extra.items():
+                info[k] = val[0].item() if one else val
         return info
 
 
+# The info's array entries: where each lies in the row _gather_info_row writes (est, filtered
+# IMU, raw IMU, relative truth, reference, command, drone state, target state, in that order).
+_INFO_COLUMNS = {
+    "rel_state_est": (0, 10), "imu_acc": (10, 13), "imu_gyro": (13, 16),
+    "imu_raw_acc": (16, 19), "imu_raw_gyro": (19, 22), "rel_state": (22, 32), "ref": (32, 42),
+    "command": (42, 46), "drone_pos": (46, 49), "drone_vel": (49, 52), "drone_quat": (52, 56),
+    "drone_body_rate": (56, 59), "target_pos": (60, 63), "target_vel": (63, 66),
+    "target_acc": (66, 69), "target_quat": (69, 73), "target_omega": (73, 76),
+    "target_beta": (76, 79),
+}
+_THRUST_COLUMN = 59
+_INFO_WIDTH = 79
+
+
+@njit(cache=True, inline="always")
+def _copy_row(src, b, out, start):
+    for i in range(src.shape[1]):
+        out[start + i] = src[b, i]
+    return start + src.shape[1]
+
+
+@njit(cache=True)
+def _gather_info_row(est, imu_filt, imu_raw, rel, ref, cmd, drone, tgt, b, out):
+    """Row ``b`` of the arrays the info reports, one after the other into ``out``."""
+    k = _copy_row(est, b, out, 0)
+    k = _copy_row(imu_filt, b, out, k)
+    k = _copy_row(imu_raw, b, out, k)
+    k = _copy_row(rel, b, out, k)
+    k = _copy_row(ref, b, out, k)
+    k = _copy_row(cmd, b, out, k)
+    k = _copy_row(drone, b, out, k)
+    _copy_row(tgt, b, out, k)
+
+
+@batched
+def _gather_info(est, imu_filt, imu_raw, rel, ref, cmd, drone, tgt, out):
+    """:func:`_gather_info_row` for every env (``out`` (B, 79))."""
+    for b in prange(est.shape[0]):
+        _gather_info_row(est, imu_filt, imu_raw, rel, ref, cmd, drone, tgt, b, out[b])

@@ -281,7 +281,7 @@ def rate_authority(thrust, cp):
     return min(max((thrust - cp[8]) / (cp[9] - cp[8]), 0.0), 1.0)
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def near_contact(px, py, pz, tgt, gate):
     """Whether the drone's centre is within ``gate`` of the ground or of the target's body
     (then the contact forces are evaluated at every RK4 stage of the step)."""

@@ -70,106 +70,110 @@ def _deriv(vx, vy, vz, qw, qx, qy, qz, wx, wy, wz, thrust, dx, dy, dz, ux, uy, u
     return ax, ay, az, 0.5 * dw, 0.5 * dx_, 0.5 * dy_, 0.5 * dz_
 
 
-@batched
-def integrate_drones(state, cmd, prm, g, dt, n_sub, active, tgt, cp):
-    """Advance every active env's drone by ``dt`` under held commands ``cmd`` (B, 4), in place.
+@njit(cache=True, inline="always")
+def integrate_drone(s, c, p, g, dt, n_sub, tb, cp):
+    """Advance one drone's state ``s`` (14,) by ``dt`` under the held command ``c`` (4,) and its
+    parameters ``p``, in place.
 
-    ``tgt`` (B, 19): the targets' states at the step's start; ``cp``: the contact model
+    ``tb`` (19,): the target's state at the step's start; ``cp``: the contact model
     (:meth:`coni_gym.sim.contact.ContactConfig.as_array`). Near the target or the ground the
     contact acceleration joins the rigid-body one at every RK4 stage, and a drone resting on
     a surface with little thrust has its attitude held to it (:func:`held_rates`)."""
     h = dt / n_sub
+    tau_w, tau_t = p[P_TAU_RATE], p[P_TAU_THRUST]
+    t_cmd = p[P_THRUST_GAIN] * c[0]
+    cx, cy, cz = c[1], c[2], c[3]
+    dx, dy, dz = p[P_DRAG], p[P_DRAG + 1], p[P_DRAG + 2]
+    ux, uy, uz = p[P_WIND], p[P_WIND + 1], p[P_WIND + 2]
+    px, py, pz, vx, vy, vz = s[0], s[1], s[2], s[3], s[4], s[5]
+    qw, qx, qy, qz = s[6], s[7], s[8], s[9]
+    w0x, w0y, w0z, th0 = s[10], s[11], s[12], s[13]
+    touch = cp[0] > 0.5 and near_contact(px, py, pz, tb, cp[7])
+    c1x = c1y = c1z = c2x = c2y = c2z = c3x = c3y = c3z = c4x = c4y = c4z = 0.0
+    for j in range(n_sub):
+        # the lags solved exactly at the RK4 stage times 0, h/2, h
+        wxa, wya, wza, tha = (_lag(w0x, cx, tau_w, 0.0), _lag(w0y, cy, tau_w, 0.0),
+                              _lag(w0z, cz, tau_w, 0.0), _lag(th0, t_cmd, tau_t, 0.0))
+        wxm, wym, wzm, thm = (_lag(w0x, cx, tau_w, 0.5 * h), _lag(w0y, cy, tau_w, 0.5 * h),
+                              _lag(w0z, cz, tau_w, 0.5 * h), _lag(th0, t_cmd, tau_t, 0.5 * h))
+        wxe, wye, wze, the = (_lag(w0x, cx, tau_w, h), _lag(w0y, cy, tau_w, h),
+                              _lag(w0z, cz, tau_w, h), _lag(th0, t_cmd, tau_t, h))
+        t0 = j * h
+        hh = 0.5 * h
+        if touch:
+            # resting on a surface with little thrust: the contact holds the attitude
+            held, hx, hy, hz = held_rates(px, py, pz, qw, qx, qy, qz, tb, t0, cp)
+            if held:
+                ka, km, ke = (rate_authority(tha, cp), rate_authority(thm, cp),
+                              rate_authority(the, cp))
+                wxa, wya, wza = (hx + ka * (wxa - hx), hy + ka * (wya - hy),
+                                 hz + ka * (wza - hz))
+                wxm, wym, wzm = (hx + km * (wxm - hx), hy + km * (wym - hy),
+                                 hz + km * (wzm - hz))
+                wxe, wye, wze = (hx + ke * (wxe - hx), hy + ke * (wye - hy),
+                                 hz + ke * (wze - hz))
+            c1x, c1y, c1z = contact_acc(px, py, pz, vx, vy, vz, qw, qx, qy, qz,
+                                        wxa, wya, wza, tb, t0, cp)
+        a1x, a1y, a1z, q1w, q1x, q1y, q1z = _deriv(
+            vx, vy, vz, qw, qx, qy, qz, wxa, wya, wza, tha, dx, dy, dz, ux, uy, uz, g)
+        a1x, a1y, a1z = a1x + c1x, a1y + c1y, a1z + c1z
+        v2x, v2y, v2z = vx + hh * a1x, vy + hh * a1y, vz + hh * a1z
+        q2 = (qw + hh * q1w, qx + hh * q1x, qy + hh * q1y, qz + hh * q1z)
+        if touch:
+            c2x, c2y, c2z = contact_acc(px + hh * vx, py + hh * vy, pz + hh * vz,
+                                        v2x, v2y, v2z, q2[0], q2[1], q2[2], q2[3],
+                                        wxm, wym, wzm, tb, t0 + hh, cp)
+        a2x, a2y, a2z, q2w, q2x, q2y, q2z = _deriv(
+            v2x, v2y, v2z, q2[0], q2[1], q2[2], q2[3], wxm, wym, wzm, thm, dx, dy, dz,
+            ux, uy, uz, g)
+        a2x, a2y, a2z = a2x + c2x, a2y + c2y, a2z + c2z
+        v3x, v3y, v3z = vx + hh * a2x, vy + hh * a2y, vz + hh * a2z
+        q3 = (qw + hh * q2w, qx + hh * q2x, qy + hh * q2y, qz + hh * q2z)
+        if touch:
+            c3x, c3y, c3z = contact_acc(px + hh * v2x, py + hh * v2y, pz + hh * v2z,
+                                        v3x, v3y, v3z, q3[0], q3[1], q3[2], q3[3],
+                                        wxm, wym, wzm, tb, t0 + hh, cp)
+        a3x, a3y, a3z, q3w, q3x, q3y, q3z = _deriv(
+            v3x, v3y, v3z, q3[0], q3[1], q3[2], q3[3], wxm, wym, wzm, thm, dx, dy, dz,
+            ux, uy, uz, g)
+        a3x, a3y, a3z = a3x + c3x, a3y + c3y, a3z + c3z
+        v4x, v4y, v4z = vx + h * a3x, vy + h * a3y, vz + h * a3z
+        q4 = (qw + h * q3w, qx + h * q3x, qy + h * q3y, qz + h * q3z)
+        if touch:
+            c4x, c4y, c4z = contact_acc(px + h * v3x, py + h * v3y, pz + h * v3z,
+                                        v4x, v4y, v4z, q4[0], q4[1], q4[2], q4[3],
+                                        wxe, wye, wze, tb, t0 + h, cp)
+        a4x, a4y, a4z, q4w, q4x, q4y, q4z = _deriv(
+            v4x, v4y, v4z, q4[0], q4[1], q4[2], q4[3], wxe, wye, wze, the, dx, dy, dz,
+            ux, uy, uz, g)
+        a4x, a4y, a4z = a4x + c4x, a4y + c4y, a4z + c4z
+        # position: the RK4 stages of p' = v
+        h6 = h / 6.0
+        px += h * (vx + h6 * (a1x + a2x + a3x))
+        py += h * (vy + h6 * (a1y + a2y + a3y))
+        pz += h * (vz + h6 * (a1z + a2z + a3z))
+        vx += h6 * (a1x + 2 * a2x + 2 * a3x + a4x)
+        vy += h6 * (a1y + 2 * a2y + 2 * a3y + a4y)
+        vz += h6 * (a1z + 2 * a2z + 2 * a3z + a4z)
+        qw += h6 * (q1w + 2 * q2w + 2 * q3w + q4w)
+        qx += h6 * (q1x + 2 * q2x + 2 * q3x + q4x)
+        qy += h6 * (q1y + 2 * q2y + 2 * q3y + q4y)
+        qz += h6 * (q1z + 2 * q2z + 2 * q3z + q4z)
+        nrm = 1.0 / math.sqrt(qw * qw + qx * qx + qy * qy + qz * qz)
+        qw, qx, qy, qz = qw * nrm, qx * nrm, qy * nrm, qz * nrm
+        w0x, w0y, w0z, th0 = wxe, wye, wze, the
+    s[0], s[1], s[2], s[3], s[4], s[5] = px, py, pz, vx, vy, vz
+    s[6], s[7], s[8], s[9] = qw, qx, qy, qz
+    s[10], s[11], s[12], s[13] = w0x, w0y, w0z, th0
+
+
+@batched
+def integrate_drones(state, cmd, prm, g, dt, n_sub, active, tgt, cp):
+    """Advance every active env's drone by ``dt`` under held commands ``cmd`` (B, 4), in place
+    (:func:`integrate_drone` per row)."""
     for b in prange(state.shape[0]):
-        if not active[b]:
-            continue
-        s = state[b]
-        p = prm[b]
-        tau_w, tau_t = p[P_TAU_RATE], p[P_TAU_THRUST]
-        t_cmd = p[P_THRUST_GAIN] * cmd[b, 0]
-        cx, cy, cz = cmd[b, 1], cmd[b, 2], cmd[b, 3]
-        dx, dy, dz = p[P_DRAG], p[P_DRAG + 1], p[P_DRAG + 2]
-        ux, uy, uz = p[P_WIND], p[P_WIND + 1], p[P_WIND + 2]
-        px, py, pz, vx, vy, vz = s[0], s[1], s[2], s[3], s[4], s[5]
-        qw, qx, qy, qz = s[6], s[7], s[8], s[9]
-        w0x, w0y, w0z, th0 = s[10], s[11], s[12], s[13]
-        tb = tgt[b]
-        touch = cp[0] > 0.5 and near_contact(px, py, pz, tb, cp[7])
-        c1x = c1y = c1z = c2x = c2y = c2z = c3x = c3y = c3z = c4x = c4y = c4z = 0.0
-        for j in range(n_sub):
-            # the lags solved exactly at the RK4 stage times 0, h/2, h
-            wxa, wya, wza, tha = (_lag(w0x, cx, tau_w, 0.0), _lag(w0y, cy, tau_w, 0.0),
-                                  _lag(w0z, cz, tau_w, 0.0), _lag(th0, t_cmd, tau_t, 0.0))
-            wxm, wym, wzm, thm = (_lag(w0x, cx, tau_w, 0.5 * h), _lag(w0y, cy, tau_w, 0.5 * h),
-                                  _lag(w0z, cz, tau_w, 0.5 * h), _lag(th0, t_cmd, tau_t, 0.5 * h))
-            wxe, wye, wze, the = (_lag(w0x, cx, tau_w, h), _lag(w0y, cy, tau_w, h),
-                                  _lag(w0z, cz, tau_w, h), _lag(th0, t_cmd, tau_t, h))
-            t0 = j * h
-            hh = 0.5 * h
-            if touch:
-                # resting on a surface with little thrust: the contact holds the attitude
-                held, hx, hy, hz = held_rates(px, py, pz, qw, qx, qy, qz, tb, t0, cp)
-                if held:
-                    ka, km, ke = (rate_authority(tha, cp), rate_authority(thm, cp),
-                                  rate_authority(the, cp))
-                    wxa, wya, wza = (hx + ka * (wxa - hx), hy + ka * (wya - hy),
-                                     hz + ka * (wza - hz))
-                    wxm, wym, wzm = (hx + km * (wxm - hx), hy + km * (wym - hy),
-                                     hz + km * (wzm - hz))
-                    wxe, wye, wze = (hx + ke * (wxe - hx), hy + ke * (wye - hy),
-                                     hz + ke * (wze - hz))
-                c1x, c1y, c1z = contact_acc(px, py, pz, vx, vy, vz, qw, qx, qy, qz,
-                                            wxa, wya, wza, tb, t0, cp)
-            a1x, a1y, a1z, q1w, q1x, q1y, q1z = _deriv(
-                vx, vy, vz, qw, qx, qy, qz, wxa, wya, wza, tha, dx, dy, dz, ux, uy, uz, g)
-            a1x, a1y, a1z = a1x + c1x, a1y + c1y, a1z + c1z
-            v2x, v2y, v2z = vx + hh * a1x, vy + hh * a1y, vz + hh * a1z
-            q2 = (qw + hh * q1w, qx + hh * q1x, qy + hh * q1y, qz + hh * q1z)
-            if touch:
-                c2x, c2y, c2z = contact_acc(px + hh * vx, py + hh * vy, pz + hh * vz,
-                                            v2x, v2y, v2z, q2[0], q2[1], q2[2], q2[3],
-                                            wxm, wym, wzm, tb, t0 + hh, cp)
-            a2x, a2y, a2z, q2w, q2x, q2y, q2z = _deriv(
-                v2x, v2y, v2z, q2[0], q2[1], q2[2], q2[3], wxm, wym, wzm, thm, dx, dy, dz,
-                ux, uy, uz, g)
-            a2x, a2y, a2z = a2x + c2x, a2y + c2y, a2z + c2z
-            v3x, v3y, v3z = vx + hh * a2x, vy + hh * a2y, vz + hh * a2z
-            q3 = (qw + hh * q2w, qx + hh * q2x, qy + hh * q2y, qz + hh * q2z)
-            if touch:
-                c3x, c3y, c3z = contact_acc(px + hh * v2x, py + hh * v2y, pz + hh * v2z,
-                                            v3x, v3y, v3z, q3[0], q3[1], q3[2], q3[3],
-                                            wxm, wym, wzm, tb, t0 + hh, cp)
-            a3x, a3y, a3z, q3w, q3x, q3y, q3z = _deriv(
-                v3x, v3y, v3z, q3[0], q3[1], q3[2], q3[3], wxm, wym, wzm, thm, dx, dy, dz,
-                ux, uy, uz, g)
-            a3x, a3y, a3z = a3x + c3x, a3y + c3y, a3z + c3z
-            v4x, v4y, v4z = vx + h * a3x, vy + h * a3y, vz + h * a3z
-            q4 = (qw + h * q3w, qx + h * q3x, qy + h * q3y, qz + h * q3z)
-            if touch:
-                c4x, c4y, c4z = contact_acc(px + h * v3x, py + h * v3y, pz + h * v3z,
-                                            v4x, v4y, v4z, q4[0], q4[1], q4[2], q4[3],
-                                            wxe, wye, wze, tb, t0 + h, cp)
-            a4x, a4y, a4z, q4w, q4x, q4y, q4z = _deriv(
-                v4x, v4y, v4z, q4[0], q4[1], q4[2], q4[3], wxe, wye, wze, the, dx, dy, dz,
-                ux, uy, uz, g)
-            a4x, a4y, a4z = a4x + c4x, a4y + c4y, a4z + c4z
-            # position: the RK4 stages of p' = v
-            h6 = h / 6.0
-            px += h * (vx + h6 * (a1x + a2x + a3x))
-            py += h * (vy + h6 * (a1y + a2y + a3y))
-            pz += h * (vz + h6 * (a1z + a2z + a3z))
-            vx += h6 * (a1x + 2 * a2x + 2 * a3x + a4x)
-            vy += h6 * (a1y + 2 * a2y + 2 * a3y + a4y)
-            vz += h6 * (a1z + 2 * a2z + 2 * a3z + a4z)
-            qw += h6 * (q1w + 2 * q2w + 2 * q3w + q4w)
-            qx += h6 * (q1x + 2 * q2x + 2 * q3x + q4x)
-            qy += h6 * (q1y + 2 * q2y + 2 * q3y + q4y)
-            qz += h6 * (q1z + 2 * q2z + 2 * q3z + q4z)
-            nrm = 1.0 / math.sqrt(qw * qw + qx * qx + qy * qy + qz * qz)
-            qw, qx, qy, qz = qw * nrm, qx * nrm, qy * nrm, qz * nrm
-            w0x, w0y, w0z, th0 = wxe, wye, wze, the
-        s[0], s[1], s[2], s[3], s[4], s[5] = px, py, pz, vx, vy, vz
-        s[6], s[7], s[8], s[9] = qw, qx, qy, qz
-        s[10], s[11], s[12], s[13] = w0x, w0y, w0z, th0
+        if active[b]:
+            integrate_drone(state[b], cmd[b], prm[b], g, dt, n_sub, tgt[b], cp)
 
 
 def hover_state(pos: np.ndarray, g: float) -> np.ndarray:

@@ -17,13 +17,20 @@ import math
 from typing import Any
 
 import numpy as np
-from numba import njit
+from numba import njit, prange
 
-from coni_gym._jit import quat_rot
-from coni_gym.sensors import relative_truth
+from coni_gym._jit import batched, quat_rot
+from coni_gym.sensors import relative_truth, relative_truth_row
 from coni_gym.sim.contact import ContactConfig, make_contact
 from coni_gym.sim.profiles import N_GUST_MODES, SimProfile, draw_dynamics, draw_gusts
-from coni_gym.sim.quadrotor import DRONE_PARAM_DIM, DRONE_STATE_DIM, P_THRUST_GAIN, P_WIND, integrate_drones
+from coni_gym.sim.quadrotor import (
+    DRONE_PARAM_DIM,
+    DRONE_STATE_DIM,
+    P_THRUST_GAIN,
+    P_WIND,
+    integrate_drone,
+    integrate_drones,
+)
 from coni_gym.spec import (
     DRONE_POS,
     DRONE_QUAT,
@@ -40,10 +47,28 @@ from coni_gym.targets import (
     TARGET_STATE_DIM,
     ScriptedTarget,
     TargetProfile,
+    advance_target,
     draw_vehicle_errors,
     step_targets,
     target_state,
 )
+
+
+@batched
+def advance_worlds(drone, cmd, dprm, g, dt, n_sub, tgt, cp, tprm, t, steps, xy, rel, imu,
+                   active):
+    """One control period of every active env in one pass over its row: the drone
+    (:func:`~coni_gym.sim.quadrotor.integrate_drone`, against the target's state at the step's
+    start), the target (:func:`~coni_gym.targets.advance_target`), the time and step count,
+    and the relative truth (:func:`~coni_gym.sensors.relative_truth_row`). The same row
+    functions as the separate kernels, so the same numbers; analytic targets only (a scripted
+    one is filled from its table between the target and the truth)."""
+    for b in prange(drone.shape[0]):
+        if active[b]:
+            integrate_drone(drone[b], cmd[b], dprm[b], g, dt, n_sub, tgt[b], cp)
+            t[b] = advance_target(tprm[b], t[b], dt, xy[b], tgt[b])
+            steps[b] += 1
+            relative_truth_row(drone[b], tgt[b], g, rel[b], imu[b])
 
 
 @njit(cache=True)
@@ -137,6 +162,7 @@ class World:
         self._integrate = integrate_drones.pick(B)
         self._step_targets = step_targets.pick(B)
         self._truth = relative_truth.pick(B)
+        self._advance = advance_worlds.pick(B)
 
     # -- reset ---------------------------------------------------------------------------------
     def reset(self, envs: np.ndarray, mask: np.ndarray, rngs: list[np.random.Generator],
@@ -181,19 +207,28 @@ class World:
         start = np.zeros((self.num_envs, 3))
         start[envs] = start_rel_pos
         place_drones(self.target_state, start, self.drone_params, self.g, self.drone, mask)
-        self._truth(self.drone, self.target_state, self.g, self.rel, self.imu_exact)
+        if envs.size == self.num_envs:
+            self._truth(self.drone, self.target_state, self.g, self.rel, self.imu_exact)
+        else:  # the few envs that start (the same kernel, on their rows only)
+            rel, imu = np.empty((envs.size, REL_DIM)), np.empty((envs.size, 6))
+            relative_truth(self.drone[envs], self.target_state[envs], self.g, rel, imu)
+            self.rel[envs], self.imu_exact[envs] = rel, imu
 
     # -- step ----------------------------------------------------------------------------------
     def step(self, cmd: np.ndarray, active: np.ndarray) -> None:
         """Advance the ``active`` worlds by one control period under the commands ``cmd``."""
         if self._gusty:  # the wind over this step: the gust field at the step's start
             gust_wind(self.gusts, self.wind_mean, self.t, self.drone_params, active)
+        if not self._scripted:  # one pass over each row
+            self._advance(self.drone, cmd, self.drone_params, self.g, self.dt, self.n_substeps,
+                          self.target_state, self._contact, self.target_params, self.t,
+                          self.steps, self.target_xy, self.rel, self.imu_exact, active)
+            return
         self._integrate(self.drone, cmd, self.drone_params, self.g, self.dt, self.n_substeps,
                         active, self.target_state, self._contact)
         self._step_targets(self.target_params, self.t, self.steps, self.dt, self.target_xy,
                            self.target_state, active)
-        if self._scripted:
-            self._fill_scripted(active)
+        self._fill_scripted(active)
         self._truth(self.drone, self.target_state, self.g, self.rel, self.imu_exact)
 
     def _fill_scripted(self, active: np.ndarray) -> None:
