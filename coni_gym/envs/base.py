@@ -204,7 +204,7 @@ class ConiEnv(gym.Env):
             raise ValueError(f"action must be 4 numbers, got {action!r}") from err
         if a.shape != (4,):
             raise ValueError(f"action must have shape (4,), got {a.shape}")
-        if not math.isfinite(a.sum()) and not np.isfinite(a).all():
+        if not math.isfinite(a.dot(a)) and not np.isfinite(a).all():  # (the dot: the fast test)
             raise ValueError(f"action contains NaN or inf: {a.tolist()}")
         self._act[0] = a
         runner = self.runner

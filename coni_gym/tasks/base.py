@@ -199,6 +199,7 @@ class Task:
 
     def __init__(self, num_envs: int, g: float) -> None:
         self.num_envs = num_envs
+        self._score_step = score_step.pick(num_envs)
         self.g = g
 
     # -- the reference -------------------------------------------------------------------------
@@ -258,7 +259,7 @@ class Task:
 
     def score(self, ctx: StepContext, active: np.ndarray) -> None:
         """This step's metrics of the active envs: :func:`score_step`, then :meth:`events`."""
-        score_step.pick(ctx.num_envs)(
+        self._score_step(
             ctx.rel, ctx.est, ctx.ref, ctx.drone, ctx.action, ctx.hover_action, ctx.cmd, ctx.g,
             ctx.reward_array, self.track_scale, active, ctx.metrics)
         self.events(ctx, active)
@@ -276,7 +277,7 @@ class Task:
     def success(self, envs: np.ndarray, failed: np.ndarray, term: np.ndarray,
                 ctx: StepContext) -> np.ndarray:
         """Episode success of ``envs`` ending now: not failed, by default."""
-        return ~failed
+        return np.logical_not(failed)  # (``~`` on a numpy scalar is several times slower)
 
     def episode_metrics(self, envs: np.ndarray, ctx: StepContext) -> dict[str, np.ndarray]:
         """The task's own episode metrics of ``envs`` (arrays); none by default."""
