@@ -427,27 +427,31 @@ class Sensors:
         self._chunk_src: np.random.Generator | None = None
         self._chunk_rngs: tuple[np.random.Generator, ...] = ()
         self._chunk_edges = np.linspace(0, B, NOISE_CHUNKS + 1).astype(np.int64)
+        self._large = B >= PARALLEL_MIN_ENVS
 
     def _draw_normals(self, rng: np.random.Generator) -> None:
-        """This step's standard normals ``_z`` (float32: far finer than the noise levels they
-        scale). A large batch draws them in :data:`NOISE_CHUNKS` fixed blocks of rows, each from
-        its own child of ``rng``, the blocks in parallel: the numbers depend on the seed and the
-        batch size only, never on the thread count."""
-        z = self._z
-        if z.shape[0] < PARALLEL_MIN_ENVS:
-            rng.standard_normal(out=z, dtype=np.float32)
-            return
+        """This step's standard normals ``_z`` in :data:`NOISE_CHUNKS` fixed blocks of rows,
+        each from its own child of ``rng``, the blocks in parallel: the numbers depend on the
+        seed and the batch size only, never on the thread count."""
         if self._chunk_src is not rng:  # a new noise stream: its children, once
             self._chunk_src, self._chunk_rngs = rng, tuple(rng.spawn(NOISE_CHUNKS))
-        _normals_in_blocks(self._chunk_rngs, z, self._chunk_edges)
+        _normals_in_blocks(self._chunk_rngs, self._z, self._chunk_edges)
 
     def measure(self, rel: np.ndarray, imu_exact: np.ndarray, target_state: np.ndarray,
                 latency: np.ndarray, rng: np.random.Generator, active: np.ndarray,
                 reset: bool = False) -> None:
         """One measurement of the ``active`` envs from the truth (the relative state, the
         exact IMU at the N origin and the target's world state); ``reset`` draws the episode's
-        biases and pre-fills the latency buffer and the IMU filter with the first reading."""
-        if reset:  # draws for the envs that start an episode only (a few rows of a batch)
+        biases and pre-fills the latency buffer and the IMU filter with the first reading.
+
+        ``rng`` is a ``np.random.Generator``, or a stand-in with its ``standard_normal(size,
+        dtype, out)`` and ``random(size)`` that draws whole batches (one generator per row,
+        :class:`coni_gym.experiments.batch.PerEnvNoise`). Noise comes as float32 standard
+        normals (far finer than the levels they scale). A large batch with a real generator
+        draws a reset's numbers for the starting rows only, and a step's in parallel blocks
+        (:meth:`_draw_normals`); everything else draws whole batches, in a fixed order."""
+        fast = self._large and isinstance(rng, np.random.Generator)
+        if reset and fast:  # a few rows of a large batch start an episode
             rows = np.flatnonzero(active)
             if self.noise.has_bias:
                 self.bias[rows] = rng.standard_normal((rows.size, 9)) * self._bias_sigma
@@ -456,8 +460,14 @@ class Sensors:
             if self.dropout > 0:
                 self._drop[rows] = rng.random(rows.size)
         else:
+            if reset and self.noise.has_bias:
+                draw = rng.standard_normal(self.bias.shape) * self._bias_sigma
+                self.bias[active] = draw[active]
             if self._noise_on:
-                self._draw_normals(rng)
+                if fast:
+                    self._draw_normals(rng)
+                else:
+                    rng.standard_normal(out=self._z, dtype=np.float32)
             if self.dropout > 0:
                 self._drop[:] = rng.random(self._drop.shape[0])
         self._sense(rel, imu_exact, target_state, self._z, self._drop, self._model,

@@ -208,3 +208,25 @@ def test_fused_world_step_equals_the_separate_kernels():
     for k, v in c.items():
         np.testing.assert_allclose(getattr(w, k), v, rtol=1e-13, atol=1e-14, err_msg=k)
     assert not np.array_equal(w.drone, before)  # the drones moved
+
+
+def test_large_batch_with_one_noise_generator_per_row():
+    # the sweeps' stand-in generator (one generator per row) on a batch large enough for the
+    # parallel kernels: each row still equals the same episode run alone
+    from coni_gym.experiments.batch import PerEnvNoise
+
+    n = 600
+    vec = _make_vec(n, noise="paper", target="deck")
+    runner = vec.core
+    gens = [np.random.default_rng(1000 + b) for b in range(n)]
+    noise = PerEnvNoise(gens)
+    runner.reset(np.arange(n), gens, noise)
+    single = gym.make(ID, noise="paper", target="deck").unwrapped.runner
+    g7 = np.random.default_rng(1000 + 7)
+    single.reset(np.zeros(1, np.int64), [g7], g7)
+    a = np.tile(runner.hover_action, (n, 1))
+    for _ in range(20):
+        runner.step(a, noise)
+        single.step(a[:1], g7)
+    np.testing.assert_allclose(runner.obs[7], single.obs[0], rtol=1e-6, atol=1e-7)
+    assert not np.allclose(runner.obs[7], runner.obs[8])
