@@ -1,11 +1,15 @@
 # PPO on Orbit (radius drawn in [1, 2] m, height 1.5 m, 8 s a lap, two laps) over moving
 # targets: circle, s-shape, random and deck, v in [0, 2] m/s, omega in [0, 1] rad/s, paper
 # noise. Features v2 (the reference 0.2 / 0.5 s ahead), asymmetric actor-critic, a precision
-# term, a curriculum on v and omega; at most 8 minutes of wall time.
+# term, a curriculum on v and omega; actions around hover over the whole action box
+# (action_scale 1) with the hover policy's smaller log_std_init; at most 15 minutes of wall
+# time. (With action_scale 0.5, log_std_init -1 and 8 minutes the best validation error was
+# 0.49 m; widening omega to [0, 1.2] with two large-r validation cases made it worse here:
+# 0.375 m against 0.249 m on a common validation set, seeds 10000+.)
 algo: ppo
 task: orbit
 timesteps: 20000000
-max_wall_minutes: 8.0
+max_wall_minutes: 15.0
 seed: 0
 num_envs: 64
 env:
@@ -17,7 +21,7 @@ features: v2
 privileged: true
 shaping: {progress: 10.0, precision: 1.0, precision_scale: 0.1}
 curriculum: {start: 0.0, until: 0.4, keys: [v, omega]}
-action_scale: 0.5
+action_scale: 1.0
 algo_kwargs:
   n_steps: 64
   batch_size: 2048
@@ -30,7 +34,7 @@ algo_kwargs:
 lr_schedule: linear
 policy_kwargs:
   net_arch: {pi: [128, 128], vf: [256, 256]}
-  log_std_init: -1.0
+  log_std_init: -1.7
 eval:
   every_steps: 1000000
   configs: [[1.5, 1.0, 0.5, circle], [1.5, 1.5, 0.8, random], [1.5, 1.0, 0.5, deck],

@@ -162,6 +162,27 @@ def _target_at(tgt, s):
             quat_rot(mw * nrm, mx * nrm, my * nrm, mz * nrm))
 
 
+@njit(cache=True, inline="always")
+def _corner(j, px, py, pz, rb, tx, ty, tz, rn):
+    """Skid corner ``j`` of a drone at ``p`` with attitude ``rb`` (R_WB, row-major) in W, and in
+    the target frame N (origin ``t``, rotation ``rn`` = R_WN): ``(xw, yw, zw, rx, ry, rz)``."""
+    b00, b01, b02, b10, b11, b12, b20, b21, b22 = rb
+    n00, n01, n02, n10, n11, n12, n20, n21, n22 = rn
+    cx, cy, cz = _CORNERS[j, 0], _CORNERS[j, 1], _CORNERS[j, 2]
+    xw = px + b00 * cx + b01 * cy + b02 * cz
+    yw = py + b10 * cx + b11 * cy + b12 * cz
+    zw = pz + b20 * cx + b21 * cy + b22 * cz
+    dx, dy, dz = xw - tx, yw - ty, zw - tz
+    return (xw, yw, zw, n00 * dx + n10 * dy + n20 * dz, n01 * dx + n11 * dy + n21 * dz,
+            n02 * dx + n12 * dy + n22 * dz)
+
+
+@njit(cache=True, inline="always")
+def _on_top_face(rx, ry, rz):
+    """Whether a point at ``r`` in N presses into the target's top face (pad included)."""
+    return abs(rx) <= _HX and abs(ry) <= _HY and -0.5 * _HZ < rz < 0.0
+
+
 @njit(cache=True)
 def contact_acc(px, py, pz, vx, vy, vz, qw, qx, qy, qz, wx, wy, wz, tgt, s, cp):
     """Contact acceleration (W, per unit mass) of a drone at pose ``p, q_WB`` with velocity
@@ -172,14 +193,13 @@ def contact_acc(px, py, pz, vx, vy, vz, qw, qx, qy, qz, wx, wy, wz, tgt, s, cp):
     ax = ay = az = 0.0
     tx, ty, tz, tvx, tvy, tvz, ox, oy, oz, rn = _target_at(tgt, s)
     n00, n01, n02, n10, n11, n12, n20, n21, n22 = rn
-    b00, b01, b02, b10, b11, b12, b20, b21, b22 = quat_rot(qw, qx, qy, qz)
+    rb = quat_rot(qw, qx, qy, qz)
+    b00, b01, b02, b10, b11, b12, b20, b21, b22 = rb
     for j in range(4):
+        # the corner in W and N, and its velocity in W (v + R (w x c))
+        xw, yw, zw, rx, ry, rz = _corner(j, px, py, pz, rb, tx, ty, tz, rn)
         cx, cy, cz = _CORNERS[j, 0], _CORNERS[j, 1], _CORNERS[j, 2]
-        # the corner in W and its velocity (v + R (w x c))
         wcx, wcy, wcz = wy * cz - wz * cy, wz * cx - wx * cz, wx * cy - wy * cx
-        xw = px + b00 * cx + b01 * cy + b02 * cz
-        yw = py + b10 * cx + b11 * cy + b12 * cz
-        zw = pz + b20 * cx + b21 * cy + b22 * cz
         uxw = vx + b00 * wcx + b01 * wcy + b02 * wcz
         uyw = vy + b10 * wcx + b11 * wcy + b12 * wcz
         uzw = vz + b20 * wcx + b21 * wcy + b22 * wcz
@@ -188,12 +208,8 @@ def contact_acc(px, py, pz, vx, vy, vz, qw, qx, qy, qz, wx, wy, wz, tgt, s, cp):
             ax += fx
             ay += fy
             az += fn
-        # the corner in N, and its velocity relative to the deck's material point there
-        dx, dy, dz = xw - tx, yw - ty, zw - tz
-        rx = n00 * dx + n10 * dy + n20 * dz
-        ry = n01 * dx + n11 * dy + n21 * dz
-        rz = n02 * dx + n12 * dy + n22 * dz
-        if abs(rx) <= _HX and abs(ry) <= _HY and -0.5 * _HZ < rz < 0.0:
+        if _on_top_face(rx, ry, rz):
+            # its velocity relative to the deck's material point there, in N
             ex, ey, ez = uxw - tvx, uyw - tvy, uzw - tvz
             sx = n00 * ex + n10 * ey + n20 * ez - (oy * rz - oz * ry)
             sy = n01 * ex + n11 * ey + n21 * ez - (oz * rx - ox * rz)
@@ -238,21 +254,15 @@ def held_rates(px, py, pz, qw, qx, qy, qz, tgt, s, cp):
     span, far beyond what a quadrotor's rotors give at idle thrust (its rate loop loses
     authority as the thrust falls), so a drone idling on a turning, pitching deck turns with
     it; holding the commanded rates instead would grind its skids round on the pad."""
-    b00, b01, b02, b10, b11, b12, b20, b21, b22 = quat_rot(qw, qx, qy, qz)
+    rb = quat_rot(qw, qx, qy, qz)
+    b00, b01, b02, b10, b11, b12, b20, b21, b22 = rb
     tx, ty, tz, _, _, _, ox, oy, oz, rn = _target_at(tgt, s)
     n00, n01, n02, n10, n11, n12, n20, n21, n22 = rn
     on_deck = on_ground = False
     for j in range(4):
-        cx, cy, cz = _CORNERS[j, 0], _CORNERS[j, 1], _CORNERS[j, 2]
-        xw = px + b00 * cx + b01 * cy + b02 * cz
-        yw = py + b10 * cx + b11 * cy + b12 * cz
-        zw = pz + b20 * cx + b21 * cy + b22 * cz
+        _, _, zw, rx, ry, rz = _corner(j, px, py, pz, rb, tx, ty, tz, rn)
         on_ground |= zw < 0.0
-        dx, dy, dz = xw - tx, yw - ty, zw - tz
-        rx = n00 * dx + n10 * dy + n20 * dz
-        ry = n01 * dx + n11 * dy + n21 * dz
-        rz = n02 * dx + n12 * dy + n22 * dz
-        on_deck |= abs(rx) <= _HX and abs(ry) <= _HY and -0.5 * _HZ < rz < 0.0
+        on_deck |= _on_top_face(rx, ry, rz)
     if on_deck:
         # Omega and the top face's normal (N's z axis) from N to W to B
         owx = n00 * ox + n01 * oy + n02 * oz

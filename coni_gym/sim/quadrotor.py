@@ -100,18 +100,20 @@ def integrate_drone(s, c, p, g, dt, n_sub, tb, cp):
                               _lag(w0z, cz, tau_w, h), _lag(th0, t_cmd, tau_t, h))
         t0 = j * h
         hh = 0.5 * h
-        if touch:
+        ka = km = ke = 1.0
+        if touch:  # the rate loop's authority against a contact at this thrust
+            ka, km, ke = rate_authority(tha, cp), rate_authority(thm, cp), rate_authority(the, cp)
+        if min(ka, km, ke) < 1.0:
             # resting on a surface with little thrust: the contact holds the attitude
             held, hx, hy, hz = held_rates(px, py, pz, qw, qx, qy, qz, tb, t0, cp)
             if held:
-                ka, km, ke = (rate_authority(tha, cp), rate_authority(thm, cp),
-                              rate_authority(the, cp))
                 wxa, wya, wza = (hx + ka * (wxa - hx), hy + ka * (wya - hy),
                                  hz + ka * (wza - hz))
                 wxm, wym, wzm = (hx + km * (wxm - hx), hy + km * (wym - hy),
                                  hz + km * (wzm - hz))
                 wxe, wye, wze = (hx + ke * (wxe - hx), hy + ke * (wye - hy),
                                  hz + ke * (wze - hz))
+        if touch:
             c1x, c1y, c1z = contact_acc(px, py, pz, vx, vy, vz, qw, qx, qy, qz,
                                         wxa, wya, wza, tb, t0, cp)
         a1x, a1y, a1z, q1w, q1x, q1y, q1z = _deriv(

@@ -61,8 +61,10 @@ def advance_worlds(drone, cmd, dprm, g, dt, n_sub, tgt, cp, tprm, t, steps, xy, 
     (:func:`~coni_gym.sim.quadrotor.integrate_drone`, against the target's state at the step's
     start), the target (:func:`~coni_gym.targets.advance_target`), the time and step count,
     and the relative truth (:func:`~coni_gym.sensors.relative_truth_row`). The same row
-    functions as the separate kernels, so the same numbers; analytic targets only (a scripted
-    one is filled from its table between the target and the truth)."""
+    functions as the separate kernels, so the same numbers to rounding (the compiler may order
+    a sum differently in the fused loop; ``tests/test_vector.py`` compares them); analytic
+    targets only (a scripted one is filled from its table between the target and the truth).
+    The single env and every batch size run this kernel, so their rows agree exactly."""
     for b in prange(drone.shape[0]):
         if active[b]:
             integrate_drone(drone[b], cmd[b], dprm[b], g, dt, n_sub, tgt[b], cp)

@@ -22,7 +22,7 @@ env:
     omega:
     - 0.0
     - 1.0
-action_scale: 0.5
+action_scale: 1.0
 algo_kwargs:
   n_steps: 64
   batch_size: 2048
@@ -40,7 +40,7 @@ policy_kwargs:
     vf:
     - 256
     - 256
-  log_std_init: -1.0
+  log_std_init: -1.7
 eval:
   every_steps: 1000000
   configs:
@@ -65,7 +65,7 @@ eval:
   max_episode_steps: null
 torch_threads: 1
 lr_schedule: linear
-max_wall_minutes: 8.0
+max_wall_minutes: 15.0
 features: v2
 privileged: true
 shaping:
@@ -78,3 +78,5 @@ curriculum:
   keys:
   - v
   - omega
+resume: null
+idle_on_touchdown: true
