@@ -327,3 +327,15 @@ def test_reproduce_docs_quick_regenerates_and_stamps_every_file(tmp_path):
     # the repository's own docs are untouched by --quick
     assert "--quick" not in (ROOT / "docs" / "benchmark.md").read_text() \
         if (ROOT / "docs" / "benchmark.md").exists() else True
+
+
+def test_validation_suite_never_uses_a_benchmark_seed():
+    # runs are chosen on configs/benchmark/validation.yaml, then scored on v1: no episode of
+    # one may be an episode of the other
+    from coni_gym.benchmark import load_suite
+
+    val, v1 = load_suite("validation"), load_suite("v1")
+    bench = {(e["task"], e["seed"]) for s in v1.splits.values() for e in s.episodes}
+    eps = [e for s in val.splits.values() for e in s.episodes]
+    assert eps and all(e["seed"] >= 10_000 for e in eps)
+    assert not {(e["task"], e["seed"]) for e in eps} & bench

@@ -5,6 +5,8 @@
 # on v and omega over the first 40 %; at most 15 minutes of wall time. With contact and the
 # settle window: the motors idle once the skids touch down (idle_on_touchdown, as the MPCs and
 # the evaluated policy do), so the policy learns the approach and the touchdown.
+# Actions over the whole box around hover (action_scale 1) with a smaller log_std_init, as for
+# hover and orbit: validation success 0.50 against 0.44 with action_scale 0.5 and log_std_init -1.
 algo: ppo
 task: landing
 timesteps: 20000000
@@ -20,7 +22,7 @@ features: v2
 privileged: true
 shaping: {progress: 10.0, precision: 1.0, precision_scale: 0.1, touchdown_bonus: 600.0}
 curriculum: {start: 0.1, until: 0.4, keys: [v, omega]}
-action_scale: 0.5
+action_scale: 1.0
 algo_kwargs:
   n_steps: 64
   batch_size: 2048
@@ -33,7 +35,7 @@ algo_kwargs:
 lr_schedule: linear
 policy_kwargs:
   net_arch: {pi: [128, 128], vf: [256, 256]}
-  log_std_init: -1.0
+  log_std_init: -1.7
 eval:
   every_steps: 1000000
   configs: [[4.0, 1.0, 0.31, circle], [4.0, 1.0, 0.71, circle], [3.5, 1.0, 1.0, random],

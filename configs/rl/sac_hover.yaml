@@ -1,23 +1,25 @@
 # SAC on HoverPoint, same episodes as configs/rl/ppo_hover.yaml ((r, v, omega) in
 # [0.3, 3] x [0, 2] x [0, 2], circle, s-shape, random and deck targets, paper noise, curriculum on
-# v, omega and r). Made fast with 64 natively batched envs and one gradient step per vector step
-# (one per 64 env steps) instead of one per env step, 128x128 networks, batch 256; at most 5
-# minutes of wall time. (Measured under load here: a 256x256 / batch-512 gradient step took
-# 122 ms, which held SAC to 130 env steps/s on 32 envs.)
+# v, omega and r), actions over the whole box around hover (action_scale 1) and the same
+# training-only shaping. Made fast with 32 natively batched envs and one gradient step per vector
+# step (one per 32 env steps) instead of one per env step, 128x128 networks, batch 256; at most
+# 15 minutes of wall time. Not shipped: on this 2-core machine it ran at about 2.7k env steps/s
+# (the gradient steps are the cost) and had reached 1.4M steps and a validation error of 1.96 m
+# after 8.7 minutes, when it was stopped; with 64 envs and 5 minutes it had not learned either.
 algo: sac
 task: hover
 timesteps: 20000000
-max_wall_minutes: 5.0
+max_wall_minutes: 15.0
 seed: 0
-num_envs: 64
+num_envs: 32
 env:
   target: [circle, s-shape, random, deck]
   noise: paper
   randomize: {r: [0.3, 3.0], v: [0.0, 2.0], omega: [0.0, 2.0]}
 features: v1
-shaping: {precision: 1.0, precision_scale: 0.1}
+shaping: {progress: 10.0, precision: 1.0, precision_scale: 0.1}
 curriculum: {start: 0.2, until: 0.4, keys: [v, omega, r]}
-action_scale: 0.5
+action_scale: 1.0
 algo_kwargs:
   buffer_size: 1000000
   learning_starts: 10000

@@ -22,7 +22,7 @@ env:
     omega:
     - 0.0
     - 2.0
-action_scale: 0.5
+action_scale: 1.0
 algo_kwargs:
   n_steps: 64
   batch_size: 2048
@@ -40,7 +40,7 @@ policy_kwargs:
     vf:
     - 256
     - 256
-  log_std_init: -1.0
+  log_std_init: -1.7
 eval:
   every_steps: 1000000
   configs:
@@ -69,7 +69,7 @@ eval:
   max_episode_steps: null
 torch_threads: 1
 lr_schedule: linear
-max_wall_minutes: 10.0
+max_wall_minutes: 15.0
 features: v2
 privileged: true
 shaping:
@@ -83,3 +83,5 @@ curriculum:
   keys:
   - v
   - omega
+resume: null
+idle_on_touchdown: true

@@ -1,0 +1,46 @@
+# Validation episodes for choosing between training runs (seeds 10,000+, the training's own
+# validation range; never a seed of the benchmark suite v1). Not a benchmark: a run is chosen on
+# these, then scored on v1's splits.
+#
+#   coni-gym benchmark --agent runs/RUN/best_model.zip --suite validation --json
+suite: coni-gym-validation
+description: "Validation episodes (seeds 10,000+) for choosing between training runs; not a benchmark."
+splits:
+  orbit-val:
+    description: "Orbit, eight (r, v, omega, target) configurations of the training ranges, 2 seeds each; ideal profile, paper noise."
+    episodes:
+      - {task: orbit, target: circle, r: 1.5, v: 1.0, omega: 0.5, sim_profile: ideal, noise: paper, seed: 10000}
+      - {task: orbit, target: circle, r: 1.5, v: 1.0, omega: 0.5, sim_profile: ideal, noise: paper, seed: 10001}
+      - {task: orbit, target: random, r: 1.5, v: 1.5, omega: 0.8, sim_profile: ideal, noise: paper, seed: 10100}
+      - {task: orbit, target: random, r: 1.5, v: 1.5, omega: 0.8, sim_profile: ideal, noise: paper, seed: 10101}
+      - {task: orbit, target: deck, r: 1.5, v: 1.0, omega: 0.5, sim_profile: ideal, noise: paper, seed: 10200}
+      - {task: orbit, target: deck, r: 1.5, v: 1.0, omega: 0.5, sim_profile: ideal, noise: paper, seed: 10201}
+      - {task: orbit, target: s-shape, r: 1.5, v: 2.0, omega: 1.0, sim_profile: ideal, noise: paper, seed: 10300}
+      - {task: orbit, target: s-shape, r: 1.5, v: 2.0, omega: 1.0, sim_profile: ideal, noise: paper, seed: 10301}
+      - {task: orbit, target: circle, r: 2.0, v: 0.1, omega: 1.1, sim_profile: ideal, noise: paper, seed: 10400}
+      - {task: orbit, target: circle, r: 2.0, v: 0.1, omega: 1.1, sim_profile: ideal, noise: paper, seed: 10401}
+      - {task: orbit, target: circle, r: 2.0, v: 1.5, omega: 0.8, sim_profile: ideal, noise: paper, seed: 10500}
+      - {task: orbit, target: circle, r: 2.0, v: 1.5, omega: 0.8, sim_profile: ideal, noise: paper, seed: 10501}
+      - {task: orbit, target: s-shape, r: 1.2, v: 0.8, omega: 0.9, sim_profile: ideal, noise: paper, seed: 10600}
+      - {task: orbit, target: s-shape, r: 1.2, v: 0.8, omega: 0.9, sim_profile: ideal, noise: paper, seed: 10601}
+      - {task: orbit, target: s-shape, r: 1.8, v: 1.2, omega: 0.6, sim_profile: ideal, noise: paper, seed: 10700}
+      - {task: orbit, target: s-shape, r: 1.8, v: 1.2, omega: 0.6, sim_profile: ideal, noise: paper, seed: 10701}
+  landing-val:
+    description: "Landing, eight (r, v, omega, target) configurations of the training ranges, 2 seeds each; ideal profile, paper noise."
+    episodes:
+      - {task: landing, target: circle, r: 4.0, v: 1.0, omega: 0.31, sim_profile: ideal, noise: paper, seed: 10000}
+      - {task: landing, target: circle, r: 4.0, v: 1.0, omega: 0.31, sim_profile: ideal, noise: paper, seed: 10001}
+      - {task: landing, target: circle, r: 4.0, v: 1.0, omega: 0.71, sim_profile: ideal, noise: paper, seed: 10100}
+      - {task: landing, target: circle, r: 4.0, v: 1.0, omega: 0.71, sim_profile: ideal, noise: paper, seed: 10101}
+      - {task: landing, target: random, r: 3.5, v: 1.0, omega: 1.0, sim_profile: ideal, noise: paper, seed: 10200}
+      - {task: landing, target: random, r: 3.5, v: 1.0, omega: 1.0, sim_profile: ideal, noise: paper, seed: 10201}
+      - {task: landing, target: s-shape, r: 4.5, v: 1.5, omega: 0.8, sim_profile: ideal, noise: paper, seed: 10300}
+      - {task: landing, target: s-shape, r: 4.5, v: 1.5, omega: 0.8, sim_profile: ideal, noise: paper, seed: 10301}
+      - {task: landing, target: deck, r: 4.0, v: 1.0, omega: 0.8, sim_profile: ideal, noise: paper, seed: 10400}
+      - {task: landing, target: deck, r: 4.0, v: 1.0, omega: 0.8, sim_profile: ideal, noise: paper, seed: 10401}
+      - {task: landing, target: circle, r: 3.0, v: 0.5, omega: 1.5, sim_profile: ideal, noise: paper, seed: 10500}
+      - {task: landing, target: circle, r: 3.0, v: 0.5, omega: 1.5, sim_profile: ideal, noise: paper, seed: 10501}
+      - {task: landing, target: s-shape, r: 5.0, v: 2.0, omega: 0.5, sim_profile: ideal, noise: paper, seed: 10600}
+      - {task: landing, target: s-shape, r: 5.0, v: 2.0, omega: 0.5, sim_profile: ideal, noise: paper, seed: 10601}
+      - {task: landing, target: circle, r: 3.7, v: 0.3, omega: 1.0, sim_profile: ideal, noise: paper, seed: 10700}
+      - {task: landing, target: circle, r: 3.7, v: 0.3, omega: 1.0, sim_profile: ideal, noise: paper, seed: 10701}
