@@ -146,6 +146,16 @@ def experiments_markdown(grids: dict[str, Any], thr: dict[str, Any], comp: dict[
           "termination reason, control effort; the run's command, commit, machine and times "
           "in the `.json` beside each).", ""]
     L += _grid_rows(grids) + [""]
+    chk = grids.get("check")
+    if isinstance(chk, dict) and chk.get("grids"):
+        worst = max(max(v for k, v in r.items() if k.endswith("_max_abs_diff"))
+                    for r in chk["grids"].values())
+        rows = sum(r["rows"] for r in chk["grids"].values())
+        L += [f"Checked at this commit without rerunning the grids: `{chk['command']}` reruns "
+              f"a fixed slice of each ({rows} episodes) and compares it row by row with the "
+              f"committed rows: {'the same' if chk.get('ok') else 'DIFFERENT'} (largest "
+              f"difference of a metric {worst:.1g}, failures and episode lengths "
+              f"{'equal' if chk.get('ok') else 'not all equal'}).", ""]
     for g in (fp, fpw, fpl, fplw):
         for f in g.get("figures", []):
             L.append(f"![{Path(f).stem}]({f})")

@@ -405,6 +405,17 @@ def step_grids(ctx: dict[str, Any]) -> None:
         meta = ROOT / "data" / "grids" / f"{name}.json"
         if meta.exists():
             summary[name]["run"] = json.loads(meta.read_text())
+    if not ctx["run_grids"] and not ctx["quick"]:
+        # the committed grids are reused: check that today's code still gives their rows
+        proc = subprocess.run([sys.executable, str(ROOT / "scripts" / "check_grids.py")],
+                              stdout=subprocess.PIPE, text=True, cwd=ROOT,
+                              env=dict(os.environ, PYTHONPATH=str(ROOT)))
+        check = json.loads(proc.stdout) if proc.stdout.strip().startswith("{") else {"ok": False}
+        check["command"] = "PYTHONPATH=. python scripts/check_grids.py"
+        summary["check"] = check
+        if not check.get("ok"):
+            print("grids: the committed grids differ from today's code (scripts/check_grids.py); "
+                  "rerun them with --run-grids", file=sys.stderr)
     ctx["stamp"].json(ctx["docs"] / "results" / "grids.json", summary)
     ctx["grids"] = summary
 
