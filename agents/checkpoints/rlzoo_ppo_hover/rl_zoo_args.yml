@@ -20,7 +20,7 @@
   - - hyperparams
     - null
   - - log_folder
-    - runs/zoo_try3
+    - runs/rl_zoo_check
   - - log_interval
     - -1
   - - max_total_trials
