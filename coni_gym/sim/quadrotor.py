@@ -71,6 +71,19 @@ def _deriv(vx, vy, vz, qw, qx, qy, qz, wx, wy, wz, thrust, dx, dy, dz, ux, uy, u
 
 
 @njit(cache=True, inline="always")
+def _stage(px, py, pz, vx, vy, vz, qw, qx, qy, qz, wx, wy, wz, thrust, touch, tb, s, cp,
+           dx, dy, dz, ux, uy, uz, g):
+    """One RK4 stage: the acceleration (rigid body, plus the contact's near a surface) and the
+    quaternion rate at the stage's state, ``s`` seconds into the control step."""
+    ax, ay, az, dqw, dqx, dqy, dqz = _deriv(vx, vy, vz, qw, qx, qy, qz, wx, wy, wz, thrust,
+                                            dx, dy, dz, ux, uy, uz, g)
+    if touch:
+        cx, cy, cz = contact_acc(px, py, pz, vx, vy, vz, qw, qx, qy, qz, wx, wy, wz, tb, s, cp)
+        ax, ay, az = ax + cx, ay + cy, az + cz
+    return ax, ay, az, dqw, dqx, dqy, dqz
+
+
+@njit(cache=True, inline="always")
 def integrate_drone(s, c, p, g, dt, n_sub, tb, cp):
     """Advance one drone's state ``s`` (14,) by ``dt`` under the held command ``c`` (4,) and its
     parameters ``p``, in place.
@@ -89,7 +102,6 @@ def integrate_drone(s, c, p, g, dt, n_sub, tb, cp):
     qw, qx, qy, qz = s[6], s[7], s[8], s[9]
     w0x, w0y, w0z, th0 = s[10], s[11], s[12], s[13]
     touch = cp[0] > 0.5 and near_contact(px, py, pz, tb, cp[7])
-    c1x = c1y = c1z = c2x = c2y = c2z = c3x = c3y = c3z = c4x = c4y = c4z = 0.0
     for j in range(n_sub):
         # the lags solved exactly at the RK4 stage times 0, h/2, h
         wxa, wya, wza, tha = (_lag(w0x, cx, tau_w, 0.0), _lag(w0y, cy, tau_w, 0.0),
@@ -113,42 +125,27 @@ def integrate_drone(s, c, p, g, dt, n_sub, tb, cp):
                                  hz + km * (wzm - hz))
                 wxe, wye, wze = (hx + ke * (wxe - hx), hy + ke * (wye - hy),
                                  hz + ke * (wze - hz))
-        if touch:
-            c1x, c1y, c1z = contact_acc(px, py, pz, vx, vy, vz, qw, qx, qy, qz,
-                                        wxa, wya, wza, tb, t0, cp)
-        a1x, a1y, a1z, q1w, q1x, q1y, q1z = _deriv(
-            vx, vy, vz, qw, qx, qy, qz, wxa, wya, wza, tha, dx, dy, dz, ux, uy, uz, g)
-        a1x, a1y, a1z = a1x + c1x, a1y + c1y, a1z + c1z
+        # the four RK4 stages of (v, q): stage 1 at the start, 2 and 3 at the midpoint, 4 at the end
+        a1x, a1y, a1z, q1w, q1x, q1y, q1z = _stage(
+            px, py, pz, vx, vy, vz, qw, qx, qy, qz, wxa, wya, wza, tha, touch, tb, t0, cp,
+            dx, dy, dz, ux, uy, uz, g)
+        a2x, a2y, a2z, q2w, q2x, q2y, q2z = _stage(
+            px + hh * vx, py + hh * vy, pz + hh * vz,
+            vx + hh * a1x, vy + hh * a1y, vz + hh * a1z,
+            qw + hh * q1w, qx + hh * q1x, qy + hh * q1y, qz + hh * q1z,
+            wxm, wym, wzm, thm, touch, tb, t0 + hh, cp, dx, dy, dz, ux, uy, uz, g)
         v2x, v2y, v2z = vx + hh * a1x, vy + hh * a1y, vz + hh * a1z
-        q2 = (qw + hh * q1w, qx + hh * q1x, qy + hh * q1y, qz + hh * q1z)
-        if touch:
-            c2x, c2y, c2z = contact_acc(px + hh * vx, py + hh * vy, pz + hh * vz,
-                                        v2x, v2y, v2z, q2[0], q2[1], q2[2], q2[3],
-                                        wxm, wym, wzm, tb, t0 + hh, cp)
-        a2x, a2y, a2z, q2w, q2x, q2y, q2z = _deriv(
-            v2x, v2y, v2z, q2[0], q2[1], q2[2], q2[3], wxm, wym, wzm, thm, dx, dy, dz,
-            ux, uy, uz, g)
-        a2x, a2y, a2z = a2x + c2x, a2y + c2y, a2z + c2z
+        a3x, a3y, a3z, q3w, q3x, q3y, q3z = _stage(
+            px + hh * v2x, py + hh * v2y, pz + hh * v2z,
+            vx + hh * a2x, vy + hh * a2y, vz + hh * a2z,
+            qw + hh * q2w, qx + hh * q2x, qy + hh * q2y, qz + hh * q2z,
+            wxm, wym, wzm, thm, touch, tb, t0 + hh, cp, dx, dy, dz, ux, uy, uz, g)
         v3x, v3y, v3z = vx + hh * a2x, vy + hh * a2y, vz + hh * a2z
-        q3 = (qw + hh * q2w, qx + hh * q2x, qy + hh * q2y, qz + hh * q2z)
-        if touch:
-            c3x, c3y, c3z = contact_acc(px + hh * v2x, py + hh * v2y, pz + hh * v2z,
-                                        v3x, v3y, v3z, q3[0], q3[1], q3[2], q3[3],
-                                        wxm, wym, wzm, tb, t0 + hh, cp)
-        a3x, a3y, a3z, q3w, q3x, q3y, q3z = _deriv(
-            v3x, v3y, v3z, q3[0], q3[1], q3[2], q3[3], wxm, wym, wzm, thm, dx, dy, dz,
-            ux, uy, uz, g)
-        a3x, a3y, a3z = a3x + c3x, a3y + c3y, a3z + c3z
-        v4x, v4y, v4z = vx + h * a3x, vy + h * a3y, vz + h * a3z
-        q4 = (qw + h * q3w, qx + h * q3x, qy + h * q3y, qz + h * q3z)
-        if touch:
-            c4x, c4y, c4z = contact_acc(px + h * v3x, py + h * v3y, pz + h * v3z,
-                                        v4x, v4y, v4z, q4[0], q4[1], q4[2], q4[3],
-                                        wxe, wye, wze, tb, t0 + h, cp)
-        a4x, a4y, a4z, q4w, q4x, q4y, q4z = _deriv(
-            v4x, v4y, v4z, q4[0], q4[1], q4[2], q4[3], wxe, wye, wze, the, dx, dy, dz,
-            ux, uy, uz, g)
-        a4x, a4y, a4z = a4x + c4x, a4y + c4y, a4z + c4z
+        a4x, a4y, a4z, q4w, q4x, q4y, q4z = _stage(
+            px + h * v3x, py + h * v3y, pz + h * v3z,
+            vx + h * a3x, vy + h * a3y, vz + h * a3z,
+            qw + h * q3w, qx + h * q3x, qy + h * q3y, qz + h * q3z,
+            wxe, wye, wze, the, touch, tb, t0 + h, cp, dx, dy, dz, ux, uy, uz, g)
         # position: the RK4 stages of p' = v
         h6 = h / 6.0
         px += h * (vx + h6 * (a1x + a2x + a3x))
