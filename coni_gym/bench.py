@@ -30,10 +30,11 @@ def bench_vector(num_envs: int, steps: int = 200, seed: int = 0, task: str = "ho
             env.step(a)
         rates.append(steps * num_envs / (time.perf_counter() - t0))
     r = env.unwrapped.runner
-    arrays = [v for obj in (r, r.world, r.sensors, r.task) for v in vars(obj).values()
-              if isinstance(v, np.ndarray)]
+    # each array once (the runner binds some of the world's and the sensors' own arrays)
+    arrays = {id(v): v for obj in (r, r.world, r.sensors, r.task) for v in vars(obj).values()
+              if isinstance(v, np.ndarray)}
     return {"steps_per_s": float(max(rates)),
-            "bytes_per_env": float(sum(a.nbytes for a in arrays) / num_envs)}
+            "bytes_per_env": float(sum(a.nbytes for a in arrays.values()) / num_envs)}
 
 
 def bench_env(steps: int = 30000, seed: int = 0, task: str = "hover", repeats: int = 3,

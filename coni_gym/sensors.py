@@ -38,6 +38,7 @@ import numpy as np
 from numba import njit, prange
 
 from coni_gym._jit import PARALLEL_MIN_ENVS, batched, quat_product_jit, quat_rot
+from coni_gym._normals import fill_normals, row_streams
 from coni_gym.spec import CONTROL_DT, check_number
 
 #: layout of one measurement row: rel(10) = p, v, q_NB; imu(6) = acc, gyro
@@ -374,22 +375,6 @@ def sense(rel, imu, tgt, z, drop_u, model, bias, latency, dropout, ring, ring_po
             imu_filt[b, i] = acc / win
 
 
-#: blocks of rows whose normals a large batch draws in parallel (fixed: results must not depend
-#: on the machine's thread count)
-NOISE_CHUNKS = 4
-
-
-@njit(cache=True, parallel=True)
-def _normals_in_blocks(gens, z, edges):
-    """Fill rows ``edges[c]:edges[c + 1]`` of ``z`` from generator ``gens[c]``, blocks in
-    parallel (each block's numbers come from its own generator, in order)."""
-    for c in prange(len(gens)):
-        g = gens[c]
-        for i in range(edges[c], edges[c + 1]):
-            for j in range(z.shape[1]):
-                z[i, j] = g.standard_normal()
-
-
 class Sensors:
     """The onboard measurements of ``num_envs`` envs: noise, bias, latency buffer, update rate,
     IMU filter (the sensor model ``noise``, a :class:`NoiseConfig`).
@@ -424,18 +409,17 @@ class Sensors:
         self._drop = np.ones(B)
         self._no_prefill = np.zeros(B, dtype=np.bool_)
         self._sense = sense.pick(B)
-        self._chunk_src: np.random.Generator | None = None
-        self._chunk_rngs: tuple[np.random.Generator, ...] = ()
-        self._chunk_edges = np.linspace(0, B, NOISE_CHUNKS + 1).astype(np.int64)
+        self._stream_src: np.random.Generator | None = None
+        self._row_streams = np.zeros(B, dtype=np.uint64)
         self._large = B >= PARALLEL_MIN_ENVS
 
     def _draw_normals(self, rng: np.random.Generator) -> None:
-        """This step's standard normals ``_z`` in :data:`NOISE_CHUNKS` fixed blocks of rows,
-        each from its own child of ``rng``, the blocks in parallel: the numbers depend on the
-        seed and the batch size only, never on the thread count."""
-        if self._chunk_src is not rng:  # a new noise stream: its children, once
-            self._chunk_src, self._chunk_rngs = rng, tuple(rng.spawn(NOISE_CHUNKS))
-        _normals_in_blocks(self._chunk_rngs, self._z, self._chunk_edges)
+        """This step's standard normals ``_z``, each row from its own stream
+        (:mod:`coni_gym._normals`), rows in parallel: the numbers depend on the seed and the
+        batch size, never on the thread count."""
+        if self._stream_src is not rng:  # a new noise generator: the rows' streams, once
+            self._stream_src, self._row_streams = rng, row_streams(rng, self._z.shape[0])
+        fill_normals(self._row_streams, self._z)
 
     def measure(self, rel: np.ndarray, imu_exact: np.ndarray, target_state: np.ndarray,
                 latency: np.ndarray, rng: np.random.Generator, active: np.ndarray,
@@ -448,8 +432,8 @@ class Sensors:
         dtype, out)`` and ``random(size)`` that draws whole batches (one generator per row,
         :class:`coni_gym.experiments.batch.PerEnvNoise`). Noise comes as float32 standard
         normals (far finer than the levels they scale). A large batch with a real generator
-        draws a reset's numbers for the starting rows only, and a step's in parallel blocks
-        (:meth:`_draw_normals`); everything else draws whole batches, in a fixed order."""
+        draws a reset's numbers for the starting rows only, and a step's from per-row streams
+        in parallel (:meth:`_draw_normals`); everything else draws whole batches, in a fixed order."""
         fast = self._large and isinstance(rng, np.random.Generator)
         if reset and fast:  # a few rows of a large batch start an episode
             rows = np.flatnonzero(active)

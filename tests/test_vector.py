@@ -153,7 +153,7 @@ np.save(sys.argv[1], obs)
 
 @pytest.mark.slow
 def test_large_batch_noise_does_not_depend_on_the_thread_count(tmp_path):
-    # a large batch draws its normals in fixed blocks on several threads: the same seed must give
+    # a large batch draws its normals from per-row streams on several threads: the same seed must give
     # the same numbers with one numba thread as with all of them
     import os
     import subprocess

@@ -198,24 +198,27 @@ class ConiEnv(gym.Env):
         """Apply ``action`` (normalised, ``[-1, 1]^4``; finite values outside are clipped) for
         10 ms. NaN/inf or a wrong shape raise ``ValueError``; a step before ``reset()`` or after
         the episode's end raises ``RuntimeError``."""
-        try:
-            a = np.asarray(action, dtype=np.float64)
-        except (TypeError, ValueError) as err:
-            raise ValueError(f"action must be 4 numbers, got {action!r}") from err
-        if a.shape != (4,):
-            raise ValueError(f"action must have shape (4,), got {a.shape}")
+        if type(action) is np.ndarray and action.shape == (4,) and action.dtype.kind == "f":
+            a = action  # the common case, a float array as the action space makes (no copy)
+        else:
+            try:
+                a = np.asarray(action, dtype=np.float64)
+            except (TypeError, ValueError) as err:
+                raise ValueError(f"action must be 4 numbers, got {action!r}") from err
+            if a.shape != (4,):
+                raise ValueError(f"action must have shape (4,), got {a.shape}")
         if not math.isfinite(a.dot(a)) and not np.isfinite(a).all():  # (the dot: the fast test)
             raise ValueError(f"action contains NaN or inf: {a.tolist()}")
         self._act[0] = a
         runner = self.runner
         reward, terminated, truncated = runner.step(self._act, self.np_random)
-        term, trunc = bool(terminated[0]), bool(truncated[0])
+        term, trunc = terminated.item(0), truncated.item(0)  # (Python bools)
         info = self._info()
         if self._recorder is not None:
             self._recorder.record(self, info)
         elif self._frames is not None:
             self._frames.observe()
-        return runner.obs[0].copy(), float(reward[0]), term, trunc, info
+        return runner.obs[0].copy(), reward.item(0), term, trunc, info
 
     def episode_metrics(self) -> dict[str, Any]:
         """The paper's metrics of the episode so far (DESIGN.md, metrics), plus the task's."""

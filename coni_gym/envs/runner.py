@@ -58,18 +58,54 @@ COMMON_KWARGS = ("target", "target_kwargs", "noise", "sim_profile", "randomize",
                  "reward_weights", "action_limits", "contact", "imu_frame")
 _OBS_LOW, _OBS_HIGH = observation_bounds()
 _REASONS = np.array(TERM_REASONS, dtype=object)
+_REWARD_KEYS = tuple((f"reward_{name}", col) for name, col in REWARD_TERMS.items())
+_TERM_CODES = tuple(np.int64(code) for code in range(len(TERM_REASONS)))  # (made once: 0.6 us each)
 
 
-@njit(cache=True)
-def _accumulate(metrics, active, max_steps, steps, sums, done, reward, terminated, truncated):
-    """Episode sums of the active envs, and this step's reward, termination and truncation;
-    returns whether any env's episode has ended (and awaits a reset)."""
-    any_done = False
-    for b in range(metrics.shape[0]):
+@njit(cache=True, inline="always")
+def _observe_row(est, imu_filt, ref, lo, hi, b, obs):
+    """Env ``b``'s observation (all onboard: estimate, filtered IMU, reference), clipped into
+    the observation box; zeros for a non-finite state."""
+    ok = True
+    for i in range(10):
+        if not (math.isfinite(est[b, i]) and math.isfinite(ref[b, i])):
+            ok = False
+    for i in range(6):
+        if not math.isfinite(imu_filt[b, i]):
+            ok = False
+    if not ok:
+        for i in range(obs.shape[1]):
+            obs[b, i] = 0.0
+        return
+    for i in range(REL_DIM):
+        obs[b, OBS_REL + i] = est[b, i]
+        obs[b, OBS_REF + i] = ref[b, i]
+    for i in range(6):
+        obs[b, OBS_IMU + i] = imu_filt[b, i]
+    for i in range(obs.shape[1]):
+        obs[b, i] = min(hi[i], max(lo[i], obs[b, i]))
+
+
+@batched
+def _observe(est, imu_filt, ref, active, lo, hi, obs):
+    """The observation of every active env (:func:`_observe_row`)."""
+    for b in prange(est.shape[0]):
+        if active[b]:
+            _observe_row(est, imu_filt, ref, lo, hi, b, obs)
+
+
+@batched
+def _finish_step(est, imu_filt, ref, metrics, active, lo, hi, max_steps, steps, sums, done,
+                 obs, reward, terminated, truncated):
+    """The end of a step for the active envs: the observation (:func:`_observe_row`), the
+    episode sums, and this step's reward, termination and truncation; returns whether any
+    env's episode has ended (and awaits a reset)."""
+    for b in prange(metrics.shape[0]):
         terminated[b] = truncated[b] = False
         reward[b] = 0.0
         if not active[b]:
             continue
+        _observe_row(est, imu_filt, ref, lo, hi, b, obs)
         steps[b] += 1
         sums[b, 0] += metrics[b, M_ERR_EST]
         sums[b, 1] += metrics[b, M_ERR_TRUE]
@@ -80,36 +116,10 @@ def _accumulate(metrics, active, max_steps, steps, sums, done, reward, terminate
         truncated[b] = not terminated[b] and steps[b] >= max_steps
         if terminated[b] or truncated[b]:
             done[b] = True
+    any_done = False
     for b in range(metrics.shape[0]):
         any_done |= done[b]
     return any_done
-
-
-@batched
-def _observe(est, imu_filt, ref, metrics, active, lo, hi, obs):
-    """The observation of every active env (all onboard: estimate, filtered IMU, reference),
-    clipped into the observation box; zeros for a non-finite state."""
-    for b in prange(est.shape[0]):
-        if not active[b]:
-            continue
-        ok = True
-        for i in range(10):
-            if not (math.isfinite(est[b, i]) and math.isfinite(ref[b, i])):
-                ok = False
-        for i in range(6):
-            if not math.isfinite(imu_filt[b, i]):
-                ok = False
-        if not ok:
-            for i in range(obs.shape[1]):
-                obs[b, i] = 0.0
-            continue
-        for i in range(REL_DIM):
-            obs[b, OBS_REL + i] = est[b, i]
-            obs[b, OBS_REF + i] = ref[b, i]
-        for i in range(6):
-            obs[b, OBS_IMU + i] = imu_filt[b, i]
-        for i in range(obs.shape[1]):
-            obs[b, i] = min(hi[i], max(lo[i], obs[b, i]))
 
 
 _compile_notice_shown = False
@@ -196,6 +206,10 @@ class EpisodeRunner:
         self.world = World(B, self.targets, self.sim_profile, self.g, self.dt, n_substeps,
                            self.contact)
         self.sensors = Sensors(B, self.noise, self.sim_profile.dropout, imu_window)
+        w, se = self.world, self.sensors
+        self.t, self.steps, self.rel, self.drone = w.t, w.steps, w.rel, w.drone
+        self.target_state = w.target_state
+        self.est, self.imu_raw, self.imu_filt = se.est, se.imu_raw, se.imu_filt
         self.hover_action = self.limits.to_action(np.array([self.g, 0.0, 0.0, 0.0]))
         self._lim = self.limits.as_array()
         self.ref = np.zeros((B, REL_DIM))
@@ -208,11 +222,15 @@ class EpisodeRunner:
         self.started = np.zeros(B, dtype=np.bool_)  # reset since construction
         self.done = np.zeros(B, dtype=np.bool_)  # the episode has ended, no reset since
         self._all = np.ones(B, dtype=np.bool_)
+        self._every = np.arange(B)  # every env's index, for the task's hooks
         self._all_started = self._any_done = False
         self._reward = np.zeros(B)
         self._terminated = np.zeros(B, dtype=np.bool_)
         self._truncated = np.zeros(B, dtype=np.bool_)
         self._observe = _observe.pick(B)
+        self._finish_step = _finish_step.pick(B)
+        self._snapshots_one: InfoSnapshots | None = None
+        self._snapshots_all: InfoSnapshots | None = None
         # the task's own info entries and episode metrics, when it overrides the hooks
         self._task_info = type(task).step_info is not Task.step_info
         self._task_metrics = type(task).episode_metrics is not Task.episode_metrics
@@ -232,37 +250,9 @@ class EpisodeRunner:
         return [make_target(target, **dict(target_kwargs or {}))] * n
 
     # -- the step context the task's hooks read (coni_gym.tasks.base.StepContext) -----------------
-    @property
-    def t(self) -> np.ndarray:
-        return self.world.t
-
-    @property
-    def steps(self) -> np.ndarray:
-        return self.world.steps
-
-    @property
-    def rel(self) -> np.ndarray:
-        return self.world.rel
-
-    @property
-    def drone(self) -> np.ndarray:
-        return self.world.drone
-
-    @property
-    def target_state(self) -> np.ndarray:
-        return self.world.target_state
-
-    @property
-    def est(self) -> np.ndarray:
-        return self.sensors.est
-
-    @property
-    def imu_raw(self) -> np.ndarray:
-        return self.sensors.imu_raw
-
-    @property
-    def imu_filt(self) -> np.ndarray:
-        return self.sensors.imu_filt
+    # (``t``, ``steps``, ``rel``, ``drone``, ``target_state``, ``est``, ``imu_raw``, ``imu_filt``:
+    # the world's and the sensors' own arrays, bound once in __init__, which is faster to read
+    # each step than a property; neither ever replaces them)
 
     @property
     def target_profiles(self) -> list[TargetProfile]:
@@ -290,8 +280,8 @@ class EpisodeRunner:
         self.sensors.measure(self.world.rel, self.world.imu_exact, self.world.target_state,
                              self.world.latency, noise_rng, mask, reset=True)
         self.task.score(self, mask)
-        self._observe(self.sensors.est, self.sensors.imu_filt, self.ref, self.metrics, mask,
-                      _OBS_LOW, _OBS_HIGH, self.obs)
+        self._observe(self.sensors.est, self.sensors.imu_filt, self.ref, mask, _OBS_LOW,
+                      _OBS_HIGH, self.obs)
         self.ep_steps[envs] = 0
         self.ep_sums[envs] = 0.0
         self.started[envs] = True
@@ -319,33 +309,29 @@ class EpisodeRunner:
         if not self.task.static_reference:
             self.task.reference_now(self.world.t, self.ref)
         self.task.score(self, act)
-        self._observe(self.sensors.est, self.sensors.imu_filt, self.ref, self.metrics, act,
-                      _OBS_LOW, _OBS_HIGH, self.obs)
-        self._any_done = _accumulate(self.metrics, act, self.max_episode_steps, self.ep_steps,
-                                     self.ep_sums, self.done, self._reward, self._terminated,
-                                     self._truncated)
+        self._any_done = self._finish_step(
+            self.sensors.est, self.sensors.imu_filt, self.ref, self.metrics, act, _OBS_LOW,
+            _OBS_HIGH, self.max_episode_steps, self.ep_steps, self.ep_sums, self.done, self.obs,
+            self._reward, self._terminated, self._truncated)
         return self._reward, self._terminated, self._truncated
 
     # -- episode metrics -------------------------------------------------------------------------
-    def _failed(self, envs: np.ndarray, term: np.ndarray) -> np.ndarray:
-        mean_err = self.ep_sums[envs, 0] / np.maximum(self.ep_steps[envs], 1)
-        return self.task.failed(envs, term, mean_err)
-
     def success_so_far(self) -> np.ndarray:
         """Per env: would the episode succeed if it ended now, untruncated? (final at its end)"""
-        envs = np.arange(self.num_envs)
         term = self.metrics[:, M_TERM].astype(np.int64)
-        return self.task.success(envs, self._failed(envs, term), term, self)
+        mean_err = self.ep_sums[:, 0] / np.maximum(self.ep_steps, 1)
+        failed = self.task.failed(self._every, term, mean_err)
+        return self.task.success(self._every, failed, term, self)
 
     def episode_metrics(self, b: int) -> dict[str, Any]:
         """The metrics of env ``b``'s episode as they stand now (JSON-ready Python values;
         final at the episode's end): the paper's and the task's own (NaN ones as None)."""
-        steps = int(self.ep_steps[b])
+        steps = self.ep_steps.item(b)
         n = max(steps, 1)
         s_est, s_true, s_effort, ret = self.ep_sums[b].tolist()
-        code = int(self.metrics[b, M_TERM])
+        code = int(self.metrics.item(b, M_TERM))
         # the task's hooks take an env index and numpy scalars as well as arrays
-        term = np.int64(code)
+        term = _TERM_CODES[code]
         failed = self.task.failed(b, term, np.float64(s_est / n))
         out: dict[str, Any] = {
             "steps": steps,
@@ -372,46 +358,50 @@ class EpisodeRunner:
         envs). One definition for both env kinds; nothing aliases the live state."""
         one = isinstance(rows, int | np.integer)
         se, w = self.sensors, self.world
-        # one fresh copy of every array entry (the layout in _INFO_COLUMNS), then views into it
+        # one snapshot of every array entry (the layout in _INFO_COLUMNS), then views into it
         if one:
-            x = np.empty(_INFO_WIDTH)
+            if self._snapshots_one is None:
+                self._snapshots_one = InfoSnapshots(_INFO_WIDTH)
+            x, views = self._snapshots_one.take()
             _gather_info_row(se.est, se.imu_filt, se.imu_raw, w.rel, self.ref, self.cmd,
                              w.drone, w.target_state, int(rows), x)
             m = self.metrics[rows].tolist()  # metric columns: one value each
-            t: Any = float(self.world.t[rows])
+            t: Any = self.world.t.item(rows)
             term = m[M_TERM]
             reason: Any = TERM_REASONS[int(term)]
+            thrust: Any = float(x[_THRUST_COLUMN])
         else:
-            x = np.empty((self.num_envs, _INFO_WIDTH))
+            if self._snapshots_all is None:
+                self._snapshots_all = InfoSnapshots((self.num_envs, _INFO_WIDTH))
+            x, views = self._snapshots_all.take()
             _gather_info.pick(self.num_envs)(se.est, se.imu_filt, se.imu_raw, w.rel, self.ref,
                                              self.cmd, w.drone, w.target_state, x)
             m = self.metrics.T.copy()  # metric columns: one array each
             t = self.world.t.copy()
             term = m[M_TERM]
             reason = _REASONS[term.astype(np.int64)]
-        v = {name: (x[a:b] if one else x[:, a:b]) for name, (a, b) in _INFO_COLUMNS.items()}
+            thrust = x[:, _THRUST_COLUMN]  # (a view of the snapshot: it holds the buffer)
+        (est, imu_acc, imu_gyro, raw_acc, raw_gyro, rel, ref, command, d_pos, d_vel, d_quat,
+         d_rate, t_pos, t_vel, t_acc, t_quat, t_omega, t_beta) = views
         info: dict[str, Any] = {
             "t": t,
             "tracking_error": m[M_ERR_EST],
             "tracking_error_true": m[M_ERR_TRUE],
-            "rel_state": v["rel_state"],
-            "rel_state_est": v["rel_state_est"],
-            "imu": {"acc": v["imu_acc"], "gyro": v["imu_gyro"]},
-            "imu_raw": {"acc": v["imu_raw_acc"], "gyro": v["imu_raw_gyro"]},
-            "ref": v["ref"],
-            "command": v["command"],
+            "rel_state": rel,
+            "rel_state_est": est,
+            "imu": {"acc": imu_acc, "gyro": imu_gyro},
+            "imu_raw": {"acc": raw_acc, "gyro": raw_gyro},
+            "ref": ref,
+            "command": command,
             "termination_reason": reason,
         }
-        for name, col in REWARD_TERMS.items():
-            info[f"reward_{name}"] = m[col]
-        thrust = x[_THRUST_COLUMN] if one else x[:, _THRUST_COLUMN]
+        for key, col in _REWARD_KEYS:
+            info[key] = m[col]
         info["world"] = {
-            "drone": {"pos": v["drone_pos"], "vel": v["drone_vel"], "quat": v["drone_quat"],
-                      "body_rate": v["drone_body_rate"],
-                      "thrust": float(thrust) if one else thrust},
-            "target": {"pos": v["target_pos"], "vel": v["target_vel"], "acc": v["target_acc"],
-                       "quat": v["target_quat"], "omega": v["target_omega"],
-                       "beta": v["target_beta"]},
+            "drone": {"pos": d_pos, "vel": d_vel, "quat": d_quat, "body_rate": d_rate,
+                      "thrust": thrust},
+            "target": {"pos": t_pos, "vel": t_vel, "acc": t_acc, "quat": t_quat,
+                       "omega": t_omega, "beta": t_beta},
         }
         if self._task_info:
             extra = self.task.step_info(np.atleast_1d(np.arange(self.num_envs)[rows]))
@@ -432,6 +422,47 @@ _INFO_COLUMNS = {
 }
 _THRUST_COLUMN = 59
 _INFO_WIDTH = 79
+#: snapshots an info pool keeps for reuse: a training loop holds the last step's info while it
+#: asks for the next one (its own variable, SB3's ``buf_infos``), so two are busy at most
+INFO_SNAPSHOTS = 4
+
+
+def _refcounts(x: np.ndarray, views: tuple[np.ndarray, ...]) -> list[int]:
+    return list(map(sys.getrefcount, (x, *views)))
+
+
+class InfoSnapshots:
+    """The snapshot arrays behind the info: a buffer of ``shape`` and its views, one per
+    array entry of :data:`_INFO_COLUMNS` (along the last axis).
+
+    The info promises arrays that nothing else aliases: every step's are fresh to whoever
+    reads them. Making 18 numpy views a step is most of the info's cost (about 0.25 us
+    each on these cores), so a snapshot is reused once no one holds its buffer, any of
+    its views or a view of them any more: CPython's reference counts say so exactly, so
+    reusing one cannot change an array a caller kept. A caller that keeps every info gets
+    a new snapshot every step (as without the pool)."""
+
+    def __init__(self, shape: int | tuple[int, ...], size: int = INFO_SNAPSHOTS) -> None:
+        self.shape, self.size = shape, size
+        self._pool: list[list[Any]] = []  # [buffer, views, reference counts when free]
+        self._oldest = 0
+
+    def take(self) -> tuple[np.ndarray, tuple[np.ndarray, ...]]:
+        """A buffer and its views that no one else holds (to be filled by the caller)."""
+        for x, views, free in self._pool:
+            # (the first view is in every info's top level: a quick test for a kept info)
+            if sys.getrefcount(views[0]) == free[0] and _refcounts(x, views) == free[1]:
+                return x, views
+        x = np.empty(self.shape)
+        views = tuple(x[..., a:b] for a, b in _INFO_COLUMNS.values())
+        entry = [x, views, None]
+        if len(self._pool) < self.size:
+            self._pool.append(entry)
+        else:  # all held: replace the oldest (its arrays stay with whoever holds them)
+            self._pool[self._oldest] = entry
+            self._oldest = (self._oldest + 1) % self.size
+        entry[2] = (sys.getrefcount(views[0]), _refcounts(x, views))
+        return x, views
 
 
 @njit(cache=True, inline="always")

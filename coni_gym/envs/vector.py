@@ -21,6 +21,8 @@ episodes end, ``episode_metrics`` (a dict of arrays, valid where ``_episode_metr
 
 from __future__ import annotations
 
+import functools
+import math
 from collections.abc import Callable
 from typing import Any
 
@@ -155,14 +157,18 @@ class ConiVectorEnv(gym.vector.VectorEnv):
 
     def step(self, actions: Any) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray,
                                           dict[str, Any]]:
-        a = np.asarray(actions, dtype=np.float64)
-        if a.shape != (self.num_envs, 4):
-            raise ValueError(f"actions must have shape ({self.num_envs}, 4), got {a.shape}")
-        if not np.isfinite(a).all():
+        if not (type(actions) is np.ndarray and actions.shape == (self.num_envs, 4)
+                and actions.dtype.kind == "f"):  # (a float array needs no conversion first)
+            actions = np.asarray(actions, dtype=np.float64)
+            if actions.shape != (self.num_envs, 4):
+                raise ValueError(f"actions must have shape ({self.num_envs}, 4), got "
+                                 f"{actions.shape}")
+        a = self._act
+        a[:] = actions
+        if not math.isfinite(a.sum()) and not np.isfinite(a).all():  # (the sum: the fast test)
             bad = np.flatnonzero(~np.isfinite(a).all(axis=1))
             raise ValueError(f"actions contain NaN or inf in env(s) {bad[:10].tolist()}")
         runner = self.runner
-        self._act[:] = a
         restart = self._needs_reset.copy() if self.autoreset_mode == AutoresetMode.NEXT_STEP \
             else np.zeros(self.num_envs, np.bool_)
         active = ~restart
@@ -223,7 +229,7 @@ class ConiVectorEnv(gym.vector.VectorEnv):
         every = np.ones(self.num_envs, np.bool_)
         info: dict[str, Any] = {}
         for k, v in runner.info().items():
-            info[k], info[f"_{k}"] = v, every
+            info[k], info[_mask_key(k)] = v, every
         info["is_success"], info["_is_success"] = runner.success_so_far(), every
         if ended is not None and ended.size:
             # episodes end rarely (one in ~1500 steps per env): built row by row, by the same
@@ -248,6 +254,12 @@ class ConiVectorEnv(gym.vector.VectorEnv):
             info["episode_metrics"], info["_episode_metrics"] = full, mask
             info["is_success"][ended] = full["success"][ended]
         return info
+
+
+@functools.cache
+def _mask_key(key: str) -> str:
+    """Gymnasium's name for the mask of a vector info entry (made once per key)."""
+    return f"_{key}"
 
 
 def _vector_entry(env_cls_path: str) -> Callable[..., ConiVectorEnv]:
