@@ -432,11 +432,13 @@ def step_throughput(ctx: dict[str, Any]) -> None:
         ctx["throughput"] = {}
         return
     out = {}
-    for what, args in (("bench_sweep", ["bench", "sweep", "--json"]),
+    # the Ray sweep last: its worker processes take a while to go, and the benchmarks after it
+    # measured 5-15 % slower with them still about
+    for what, args in (("bench_env", ["bench", "env", "--json"]),
                        ("bench_mpc", ["bench", "mpc", "--compare", "--json"]),
                        ("bench_mpc_stress", ["bench", "mpc", "--stress", "--json"]),
-                       ("bench_env", ["bench", "env", "--json"]),
-                       ("bench_record", ["bench", "record", "--json"])):
+                       ("bench_record", ["bench", "record", "--json"]),
+                       ("bench_sweep", ["bench", "sweep", "--json"])):
         load0 = os.getloadavg()[0]
         proc = subprocess.run([sys.executable, "-m", "coni_gym.cli", *args], capture_output=True,
                               text=True, cwd=ROOT)
