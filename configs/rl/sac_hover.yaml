@@ -1,13 +1,15 @@
 # SAC on HoverPoint, same episodes as configs/rl/ppo_hover.yaml ((r, v, omega) in
 # [0.3, 3] x [0, 2] x [0, 2], circle, s-shape, random and deck targets, paper noise, curriculum on
 # v, omega and r), actions over the whole box around hover (action_scale 1) and the same
-# training-only shaping; at most 15 minutes of wall time. 16 natively batched envs and 2 gradient
-# steps per vector step (one per 8 env steps); state-dependent exploration (gSDE, log_std_init
-# -3: SAC's default unit-scale noise is +-3 rad/s of random body rate, as for PPO), 128x128
-# networks, batch 256. Not shipped: on this 2-core machine it ran at about 570 env steps/s (the
-# gradient steps, about 12 ms each, are the cost) and its validation error was 0.44 m (success
-# 0.2) at 500k steps when the 15 minutes ran out. An earlier run with 32 envs, one gradient step
-# per vector step and SAC's default exploration had a validation error of 1.96 m at 1.4M steps.
+# training-only shaping; at most 15 minutes of wall time. 16 natively batched envs and one
+# gradient step per vector step (one per 16 env steps); state-dependent exploration (gSDE,
+# log_std_init -3: SAC's default unit-scale noise is +-3 rad/s of random body rate, as for PPO),
+# 64x64 networks, batch 256. Not shipped: on this 2-core machine it ran at 1,819 env steps/s
+# (1.6M steps in 15 min: the gradient steps are the cost, so one per 16 env steps) and its best in-run validation point was an error of 0.265 m with success
+# 0.8 at 1.5M steps, swinging between 0.27 and 0.95 m from one evaluation to the next; PPO's is
+# 0.111 m with success 1.0. Earlier runs: 128x128 networks and 2 gradient steps per vector step,
+# 570 steps/s, 0.44 m (success 0.2) at 500k steps; 32 envs, one gradient step per vector step and
+# SAC's default exploration, 1.96 m at 1.4M steps.
 algo: sac
 task: hover
 timesteps: 20000000
@@ -27,14 +29,14 @@ algo_kwargs:
   learning_starts: 10000
   batch_size: 256
   train_freq: 1
-  gradient_steps: 2
+  gradient_steps: 1
   learning_rate: 0.00073
   gamma: 0.99
   tau: 0.02
   ent_coef: auto
   use_sde: true
 policy_kwargs:
-  net_arch: [128, 128]
+  net_arch: [64, 64]
   log_std_init: -3.0
 eval:
   every_steps: 250000
