@@ -46,7 +46,8 @@ INFO = """    ``info`` (every step): ``t`` (s), ``tracking_error`` (the paper's 
     ``world``{extra}; at the end of every episode, however it ends, ``episode_metrics``:
     ``steps``, ``duration_s``, ``mean_tracking_error``, ``mean_tracking_error_true``,
     ``control_effort``, ``return``, ``terminated``, ``truncated``, ``failed``, ``success``,
-    ``termination_reason``{metrics}."""
+    ``termination_reason``{metrics}. Its arrays are this step's snapshot: keep them as long as
+    you like, later steps never change them."""
 
 COMMON_ARGS = """    Common arguments: ``target`` (profile name: circle, s-shape, random, deck, stationary,
     scripted; or an object) and ``target_kwargs`` (``v`` m/s, ``omega`` rad/s, ...; default
