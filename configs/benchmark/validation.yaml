@@ -6,6 +6,25 @@
 suite: coni-gym-validation
 description: "Validation episodes (seeds 10,000+) for choosing between training runs; not a benchmark."
 splits:
+  hover-val:
+    description: "HoverPoint, eight (r, v, omega, target) configurations of the training ranges, 2 seeds each; ideal profile, paper noise."
+    episodes:
+      - {task: hover, target: circle, r: 1.0, v: 1.0, omega: 0.5, sim_profile: ideal, noise: paper, seed: 10000}
+      - {task: hover, target: circle, r: 1.0, v: 1.0, omega: 0.5, sim_profile: ideal, noise: paper, seed: 10001}
+      - {task: hover, target: circle, r: 0.5, v: 1.0, omega: 1.5, sim_profile: ideal, noise: paper, seed: 10100}
+      - {task: hover, target: circle, r: 0.5, v: 1.0, omega: 1.5, sim_profile: ideal, noise: paper, seed: 10101}
+      - {task: hover, target: random, r: 2.0, v: 1.5, omega: 1.5, sim_profile: ideal, noise: paper, seed: 10200}
+      - {task: hover, target: random, r: 2.0, v: 1.5, omega: 1.5, sim_profile: ideal, noise: paper, seed: 10201}
+      - {task: hover, target: s-shape, r: 2.5, v: 2.0, omega: 1.0, sim_profile: ideal, noise: paper, seed: 10300}
+      - {task: hover, target: s-shape, r: 2.5, v: 2.0, omega: 1.0, sim_profile: ideal, noise: paper, seed: 10301}
+      - {task: hover, target: deck, r: 1.5, v: 1.0, omega: 1.0, sim_profile: ideal, noise: paper, seed: 10400}
+      - {task: hover, target: deck, r: 1.5, v: 1.0, omega: 1.0, sim_profile: ideal, noise: paper, seed: 10401}
+      - {task: hover, target: circle, r: 3.0, v: 0.5, omega: 0.5, sim_profile: ideal, noise: paper, seed: 10500}
+      - {task: hover, target: circle, r: 3.0, v: 0.5, omega: 0.5, sim_profile: ideal, noise: paper, seed: 10501}
+      - {task: hover, target: s-shape, r: 1.2, v: 1.8, omega: 0.3, sim_profile: ideal, noise: paper, seed: 10600}
+      - {task: hover, target: s-shape, r: 1.2, v: 1.8, omega: 0.3, sim_profile: ideal, noise: paper, seed: 10601}
+      - {task: hover, target: random, r: 2.2, v: 0.8, omega: 1.2, sim_profile: ideal, noise: paper, seed: 10700}
+      - {task: hover, target: random, r: 2.2, v: 0.8, omega: 1.2, sim_profile: ideal, noise: paper, seed: 10701}
   orbit-val:
     description: "Orbit, eight (r, v, omega, target) configurations of the training ranges, 2 seeds each; ideal profile, paper noise."
     episodes:

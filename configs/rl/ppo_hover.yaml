@@ -7,9 +7,10 @@
 # progress terms, a curriculum on v, omega and r over the first 40 % of training; at most 12
 # minutes of wall time on this 2-core machine. The best checkpoint on the validation set
 # (seeds 10000+, never a benchmark seed) is shipped. (The same with 15 minutes and an evaluation
-# every 500k steps: 5.3M steps, best validation 0.301 m with success 0.8 at 4.0M; the random
+# every 500k steps: 5.3M steps, best in-run validation 0.301 m, success 0.8, at 4.0M; the random
 # (2, 1.5, 1.5) case failed at every checkpoint while the circle cases reached 0.023 and 0.043 m.
-# This run's 3.0M point, 0.111 m with success 1.0, stays shipped.)
+# On the validation suite's hover-val split it has 0.230 m with success 0.81 against the shipped
+# checkpoint's 0.086 m and 1.0, which stays shipped.)
 algo: ppo
 task: hover
 timesteps: 20000000
