@@ -20,6 +20,13 @@ reference (the window every agent reads, as CoNi-MPC does)::
     30:33 p_ref(t + 0.5 s) - p_ref(t)      (m, per 0.5 m)
     33:36 (v_ref(t + 0.3 s) - v_ref(t)) / 0.5
 
+Feature set ``v1i`` (30 floats) adds memory of the position error, for the steady offsets a
+memoryless policy leaves (a v1 hover policy held offsets larger than its step-to-step jitter)::
+
+    27:30 I / 0.1        I <- I + dt (e - I / 2 s), e = p - p_ref clipped to +-0.2 m (a leaky
+                         integral, m s, from zeros at each episode's start; a 5 cm offset held:
+                         1; the clip keeps a manoeuvre's large transient errors out of it)
+
 Actions: the policy's ``a in [-1, 1]^4`` is a change around hover,
 ``env_action = clip(hover_action + scale * a, -1, 1)`` (scale 0.5: thrust +-4.5 m/s^2,
 rates +-1.57 rad/s around hover), so an untrained policy starts near hover.
@@ -72,6 +79,31 @@ def policy_to_env_action(a: np.ndarray, hover_action: np.ndarray, scale: float) 
         np.float32)
 
 
+#: feature set v1i's leaky integral of the position error: its time constant (s; older errors
+#: fade, so it cannot wind up) and the integral (m s) that is one feature unit
+ERROR_INTEGRAL_TAU = 2.0
+ERROR_INTEGRAL_UNIT = 0.1
+#: m, the largest error it integrates (its offsets are centimetres; without the clip a first run
+#: failed 2 of 16 validation episodes on fast random targets that a v1 policy flew)
+ERROR_INTEGRAL_CLIP = 0.2
+N_FEATURES_V1I = N_FEATURES + 3
+
+
+def error_integral_step(integral: np.ndarray, obs: np.ndarray, dt: float) -> np.ndarray:
+    """The leaky integral ``I + dt (e - I / tau)`` of the position error ``e = clip(p - p_ref,
+    +-ERROR_INTEGRAL_CLIP)`` (m) once ``obs (..., 26)`` is observed: the new ``I (..., 3)`` (the
+    caller keeps it, one per episode, from zeros)."""
+    o = np.asarray(obs, dtype=np.float64)
+    e = np.clip(o[..., _S["rel_pos"]] - o[..., _S["ref_pos"]], -ERROR_INTEGRAL_CLIP,
+                ERROR_INTEGRAL_CLIP)
+    return integral + dt * (e - integral / ERROR_INTEGRAL_TAU)
+
+
+def error_integral_features(integral: np.ndarray) -> np.ndarray:
+    """Features 27:30 of v1i from the integral ``I (..., 3)``."""
+    return np.clip(np.asarray(integral) / ERROR_INTEGRAL_UNIT, -10, 10).astype(np.float32)
+
+
 #: lookahead times of feature set v2 (s): two positions, one velocity
 LOOKAHEAD_POS_S = (0.2, 0.5)
 LOOKAHEAD_VEL_S = 0.3
@@ -99,14 +131,20 @@ def task_lookahead(task: Any, envs: np.ndarray, t: np.ndarray, ref_now: np.ndarr
 
 @dataclass(frozen=True)
 class FeatureSet:
-    """A named set of policy features: its size and how an agent computes it for one step."""
+    """A named set of policy features: its size and how an agent computes it for one step
+    (``integral``: it reads the episode's error integral, :func:`error_integral_step`)."""
 
     name: str
     dim: int
+    integral: bool = False
 
     def from_obs(self, obs: np.ndarray, g: float = 9.81, info: dict[str, Any] | None = None,
-                 env: Any = None) -> np.ndarray:
+                 env: Any = None, integral: np.ndarray | None = None) -> np.ndarray:
         f = policy_features(obs, g)
+        if self.integral:
+            if integral is None:
+                raise KeyError(f"feature set {self.name} needs the episode's error integral")
+            return np.concatenate([f, error_integral_features(integral)])
         if self.name == "v1":
             return f
         task = env.unwrapped.task if env is not None else None
@@ -118,4 +156,5 @@ class FeatureSet:
         return np.concatenate([f, la])
 
 
-FEATURE_SETS = {"v1": FeatureSet("v1", N_FEATURES), "v2": FeatureSet("v2", N_FEATURES_V2)}
+FEATURE_SETS = {"v1": FeatureSet("v1", N_FEATURES), "v2": FeatureSet("v2", N_FEATURES_V2),
+                "v1i": FeatureSet("v1i", N_FEATURES_V1I, integral=True)}

@@ -33,8 +33,8 @@ from stable_baselines3.common.torch_layers import MlpExtractor
 from stable_baselines3.common.utils import get_device
 from torch import nn
 
-from agents.sb3_features import FEATURE_SETS, policy_to_env_action
-from coni_gym.spec import IDLE_ACTION, OBS_DIM
+from agents.sb3_features import FEATURE_SETS, error_integral_step, policy_to_env_action
+from coni_gym.spec import CONTROL_DT, IDLE_ACTION, OBS_DIM
 
 CHECKPOINTS = Path(__file__).resolve().parent / "checkpoints"
 META_FILE = "coni_gym.json"
@@ -237,6 +237,7 @@ class SB3Policy:
         self.n_actor = int(self.meta.get("actor_obs_dim", 0)) or None
         self.fallbacks = 0  # malformed observations answered with hover
         self._safe = self.hover_action.astype(np.float32)
+        self._integral = np.zeros(3)  # feature set v1i: this episode's error integral
 
     @classmethod
     def load(cls, path: str | Path, env: Any, idle_on_touchdown: bool = True) -> SB3Policy:
@@ -272,14 +273,19 @@ class SB3Policy:
                         idle_on_touchdown=idle_on_touchdown)
 
     def reset(self, seed: int | None = None) -> None:
-        """Stateless: nothing to reset."""
+        """A new episode: the error integral (feature set ``v1i``) starts from zeros."""
+        self._integral = np.zeros(3)
 
     def policy_input(self, obs: np.ndarray, info: dict[str, Any] | None = None) -> np.ndarray:
-        """What the network reads for ``obs`` (and ``info``, for features that need time)."""
+        """What the network reads for ``obs`` (and ``info``, for features that need time);
+        with feature set ``v1i`` it also advances the episode's error integral."""
         if self.obs == "plain":
             x = np.asarray(obs, dtype=np.float32)
             return self.normalizer(x) if self.normalizer is not None else x
-        x = self.feature_set.from_obs(obs, self.g, info=info, env=self.env)
+        if self.feature_set.integral:
+            self._integral = error_integral_step(self._integral, obs, CONTROL_DT)
+        x = self.feature_set.from_obs(obs, self.g, info=info, env=self.env,
+                                      integral=self._integral)
         return self.normalizer(x) if self.normalizer is not None else x
 
     def act(self, obs: np.ndarray, info: dict[str, Any] | None = None) -> np.ndarray:

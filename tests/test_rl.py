@@ -156,6 +156,42 @@ def test_v2_features_match_between_training_and_the_agent():
                                atol=1e-4)
 
 
+def test_v1i_error_integral_matches_between_training_and_the_agent():
+    """The error integral the policy is trained on (batched, reset with each episode) is what
+    the agent keeps (one env, reset by ``agent.reset()``), across an episode's end."""
+    from agents.sb3_features import FEATURE_SETS
+    from agents.sb3_policy import SB3Policy
+    from coni_gym.envs import HoverPointEnv
+
+    # (no noise: the vector env draws its noise from another stream than the single env)
+    kw = dict(noise="none", r=1.0, target="circle", target_kwargs={"v": 1.0, "omega": 0.5},
+              max_episode_steps=30)
+    venv = SB3VecEnv(HoverPointEnv, 1, features="v1i", seed=5, **kw)
+    feats = venv.reset()
+    assert feats.shape == (1, FEATURE_SETS["v1i"].dim)
+    env = make_env("hover", **kw)
+    agent = SB3Policy(None, env=env, features="v1i", hover_action=env.unwrapped.core.hover_action)
+    obs, info = env.reset(seed=5)
+    agent.reset()
+    np.testing.assert_allclose(feats[0], agent.policy_input(obs, info), atol=1e-5)
+    act = np.array([[0.3, 0.2, -0.1, 0.0]], np.float32)  # a tilt, so the error grows
+    for k in range(45):  # through the end of the first episode (30 steps) and into the next
+        venv.step_async(act)
+        feats, _, done, infos = venv.step_wait()
+        obs, _, te, tr, info = env.step(venv._actions[0])  # the same env action
+        if te or tr:
+            np.testing.assert_allclose(infos[0]["terminal_observation"],
+                                       agent.policy_input(obs, info), atol=1e-4)
+            obs, info = env.reset(seed=6)  # SB3VecEnv's next episode of env 0: seed 5 + 1
+            agent.reset()
+            assert done[0]
+        np.testing.assert_allclose(feats[0], agent.policy_input(obs, info), atol=1e-4)
+        if k == 25:
+            assert np.abs(feats[0, 27:]).max() > 0.01  # the integral has built up
+        if k == 30:
+            assert np.abs(feats[0, 27:]).max() < 0.01  # and starts again from zero
+
+
 def test_asymmetric_actor_ignores_the_privileged_part(tmp_path):
     from agents.sb3_policy import AsymmetricActorCriticPolicy
     from coni_gym.rl.sb3 import N_PRIVILEGED

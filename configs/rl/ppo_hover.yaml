@@ -4,24 +4,28 @@
 # critic also reads the true state), actions around hover over the whole action box
 # (action_scale 1: thrust up to 18.8 m/s^2, which omega^2 r = 12 m/s^2 needs; a smaller
 # log_std_init keeps the exploration of scale 0.5), training-only precision and potential-based
-# progress terms, a curriculum on v, omega and r over the first 40 % of training; at most 12
-# minutes of wall time on this 2-core machine. The best checkpoint on the validation set
-# (seeds 10000+, never a benchmark seed) is shipped. (The same with 15 minutes and an evaluation
-# every 500k steps: 5.3M steps, best in-run validation 0.301 m, success 0.8, at 4.0M; the random
-# (2, 1.5, 1.5) case failed at every checkpoint while the circle cases reached 0.023 and 0.043 m.
-# On the validation suite's hover-val split it has 0.230 m with success 0.81 against the shipped
-# checkpoint's 0.086 m and 1.0, which stays shipped.)
+# progress terms, a curriculum on v, omega and r over the first 40 % of training; at most 15
+# minutes of wall time on this 2-core machine. Features v1i: v1 and a leaky integral of the
+# position error (agents/sb3_features.py), because the memoryless v1 policy held steady offsets
+# larger than its step-to-step jitter. The best checkpoint on the validation set (seeds 10000+, never a
+# benchmark seed) is shipped. On the validation suite's hover-val split (coni-gym benchmark
+# --agent runs/RUN/best_model.zip --suite validation --split hover-val --json):
+#   this config (v1i, integrand clipped to 0.2 m), 3.0M of 5.0M steps: 0.060 m, success 1.0;
+#   v1i with the integrand clipped to 2 m, 15 min:                   0.207 m, success 0.875
+#     (0.018-0.07 m on 12 episodes, 2 fast random targets lost);
+#   features v1, 12 min (the checkpoint shipped before), 3.0M steps:  0.086 m, success 1.0;
+#   features v1, 15 min, an evaluation every 500k steps:              0.230 m, success 0.81.
 algo: ppo
 task: hover
 timesteps: 20000000
-max_wall_minutes: 12.0
+max_wall_minutes: 15.0
 seed: 0
 num_envs: 64
 env:
   target: [circle, s-shape, random, deck]
   noise: paper
   randomize: {r: [0.3, 3.0], v: [0.0, 2.0], omega: [0.0, 2.0]}
-features: v1
+features: v1i
 privileged: true
 shaping: {progress: 10.0, precision: 1.0, precision_scale: 0.1}
 curriculum: {start: 0.2, until: 0.4, keys: [v, omega, r]}

@@ -3,7 +3,8 @@
 What it adds to the env for training (all optional, all off by default):
 
 * ``features``: the policy's fixed features (``v1``: 27 from the observation; ``v2``: 36, with the
-  task's reference ahead), see :mod:`agents.sb3_features`; actions are a change around hover.
+  task's reference ahead; ``v1i``: 30, v1 and a leaky integral of the position error kept per
+  episode), see :mod:`agents.sb3_features`; actions are a change around hover.
 * ``privileged``: an asymmetric actor-critic's observation, ``[features, truth]``: the critic
   (training only) also reads :func:`privileged_state` (true errors, the target's rates, the
   drone's rates and thrust, episode time, task progress); the actor reads the features only.
@@ -33,7 +34,14 @@ import numpy as np
 from gymnasium.vector import AutoresetMode
 from stable_baselines3.common.vec_env import VecEnv
 
-from agents.sb3_features import FEATURE_SETS, policy_features, policy_to_env_action, task_lookahead
+from agents.sb3_features import (
+    FEATURE_SETS,
+    error_integral_features,
+    error_integral_step,
+    policy_features,
+    policy_to_env_action,
+    task_lookahead,
+)
 from coni_gym.envs.vector import ConiVectorEnv
 from coni_gym.spec import IDLE_ACTION
 
@@ -116,6 +124,8 @@ class SB3VecEnv(VecEnv):
         self._actions = np.zeros((num_envs, 4), np.float32)
         self._envs = np.arange(num_envs)
         self._prev_err = np.zeros(num_envs)
+        # feature set v1i: each env's error integral this episode (None: the set has none)
+        self._integral = np.zeros((num_envs, 3)) if FEATURE_SETS[features].integral else None
         self.idle_on_touchdown = bool(idle_on_touchdown)
         self._touched = np.zeros(num_envs, bool)
         # the full randomised ranges, for the curriculum
@@ -143,12 +153,21 @@ class SB3VecEnv(VecEnv):
                 self.runner._target_ranges[k] = rng
 
     # -- observations --------------------------------------------------------------------------
-    def _features(self, obs: np.ndarray, t: np.ndarray) -> np.ndarray:
+    def _features(self, obs: np.ndarray, t: np.ndarray,
+                  integral: np.ndarray | None = None) -> np.ndarray:
         f = policy_features(obs, self.g)
         if self.features == "v2":
             la = task_lookahead(self.task, self._envs, t, obs[:, 16:26].astype(np.float64))
             f = np.concatenate([f, la], axis=1)
+        if integral is not None:
+            f = np.concatenate([f, error_integral_features(integral)], axis=1)
         return f
+
+    def _advance_integral(self, obs: np.ndarray) -> np.ndarray | None:
+        """The error integrals once ``obs`` is observed (v1i; None for the other sets)."""
+        if self._integral is None:
+            return None
+        return error_integral_step(self._integral, obs, self.runner.dt)
 
     def _progress(self) -> np.ndarray:
         passed = getattr(self.task, "passed", None)
@@ -160,8 +179,9 @@ class SB3VecEnv(VecEnv):
                                 r.drone[:, 10:13], r.drone[:, 13],
                                 r.steps / r.max_episode_steps, self._progress(), self.g)
 
-    def _observe(self, obs: np.ndarray, t: np.ndarray, priv: np.ndarray | None) -> np.ndarray:
-        f = self._features(obs, t)
+    def _observe(self, obs: np.ndarray, t: np.ndarray, priv: np.ndarray | None,
+                 integral: np.ndarray | None = None) -> np.ndarray:
+        f = self._features(obs, t, integral)
         return f if priv is None else np.concatenate([f, priv], axis=1)
 
     # -- VecEnv ------------------------------------------------------------------------------------
@@ -170,7 +190,11 @@ class SB3VecEnv(VecEnv):
         self._touched[:] = False
         self._seed += self.num_envs  # a later reset() draws new episodes
         self._prev_err = np.linalg.norm(self.runner.rel[:, 0:3] - self.runner.ref[:, 0:3], axis=1)
-        return self._observe(obs, self.runner.t, self._priv_now() if self.privileged else None)
+        if self._integral is not None:
+            self._integral[:] = 0.0
+            self._integral = self._advance_integral(obs)
+        return self._observe(obs, self.runner.t, self._priv_now() if self.privileged else None,
+                             self._integral)
 
     def step_async(self, actions: np.ndarray) -> None:
         self._actions = policy_to_env_action(actions, self.hover_action, self.action_scale)
@@ -211,7 +235,8 @@ class SB3VecEnv(VecEnv):
                     np.round(t_final / self.runner.dt) / self.runner.max_episode_steps,
                     self._final_progress(info), self.g)
             t_final = np.asarray(info["t"], dtype=np.float64)
-            final = self._observe(info["final_obs"], t_final, final_priv)
+            final = self._observe(info["final_obs"], t_final, final_priv,
+                                  self._advance_integral(info["final_obs"]))
             em = info["episode_metrics"]
             if self.shaping.get("touchdown_bonus") and "touchdown" in em:
                 landed = done & em["success"].astype(bool) & em["touchdown"].astype(bool)
@@ -226,10 +251,13 @@ class SB3VecEnv(VecEnv):
                     "mean_tracking_error_true": float(em["mean_tracking_error_true"][i]),
                     "termination_reason": str(em["termination_reason"][i]),
                 }
-            # a new episode starts from its own reset error
+            # a new episode starts from its own reset error (and a zero error integral)
             self._prev_err[ended] = np.linalg.norm(
                 self.runner.rel[ended, 0:3] - self.runner.ref[ended, 0:3], axis=1)
-        return self._observe(obs, self.runner.t, priv), reward, done, infos
+            if self._integral is not None:
+                self._integral[ended] = 0.0
+        self._integral = self._advance_integral(obs)
+        return self._observe(obs, self.runner.t, priv, self._integral), reward, done, infos
 
     def _final_progress(self, info: dict[str, Any]) -> np.ndarray:
         passed = info.get("rings_passed")

@@ -67,8 +67,8 @@ eval:
   max_episode_steps: null
 torch_threads: 1
 lr_schedule: linear
-max_wall_minutes: 12.0
-features: v1
+max_wall_minutes: 15.0
+features: v1i
 privileged: true
 shaping:
   progress: 10.0
@@ -81,3 +81,5 @@ curriculum:
   - v
   - omega
   - r
+resume: null
+idle_on_touchdown: true
