@@ -6,9 +6,9 @@
 # log_std_init -3: SAC's default unit-scale noise is +-3 rad/s of random body rate, as for PPO),
 # 64x64 networks, batch 256. Not shipped: on this 2-core machine it ran at 1,819 env steps/s
 # (1.6M steps in 15 min: the gradient steps are the cost, so one per 16 env steps) and its best in-run validation point was an error of 0.265 m with success
-# 0.8 at 1.5M steps, swinging between 0.27 and 0.95 m from one evaluation to the next; PPO's is
-# 0.111 m with success 1.0 (on the validation suite's hover-val split: 0.217 m with success 0.81,
-# against PPO's 0.086 m and 1.0). Earlier runs: 128x128 networks and 2 gradient steps per vector step,
+# 0.8 at 1.5M steps, swinging between 0.27 and 0.95 m from one evaluation to the next; the
+# shipped PPO's is 0.075 m with success 1.0 (on the validation suite's hover-val split: 0.217 m
+# with success 0.81, against the shipped PPO's 0.060 m and 1.0). Earlier runs: 128x128 networks and 2 gradient steps per vector step,
 # 570 steps/s, 0.44 m (success 0.2) at 500k steps; 32 envs, one gradient step per vector step and
 # SAC's default exploration, 1.96 m at 1.4M steps.
 algo: sac
