@@ -139,6 +139,7 @@ class ConiEnv(gym.Env):
         self.observation_space = gym.spaces.Box(low, high, (OBS_DIM,), np.float32)
         self.action_space = gym.spaces.Box(-1.0, 1.0, (4,), np.float32)
         self._act = np.zeros((1, 4))
+        self._act_row = self._act[0]  # (a view made once: the step writes the action into it)
         self._env0 = np.zeros(1, dtype=np.int64)
         self._frames: Any = None  # coni_gym.viz.frames.FrameRenderer, for rgb_array
 
@@ -207,9 +208,10 @@ class ConiEnv(gym.Env):
                 raise ValueError(f"action must be 4 numbers, got {action!r}") from err
             if a.shape != (4,):
                 raise ValueError(f"action must have shape (4,), got {a.shape}")
-        if not math.isfinite(a.dot(a)) and not np.isfinite(a).all():  # (the dot: the fast test)
-            raise ValueError(f"action contains NaN or inf: {a.tolist()}")
-        self._act[0] = a
+        row = self._act_row
+        row[:] = a  # as float64, so that the dot below overflows only past 1e154
+        if not math.isfinite(row.dot(row)) and not np.isfinite(row).all():  # (dot: the fast test)
+            raise ValueError(f"action contains NaN or inf: {row.tolist()}")
         runner = self.runner
         reward, terminated, truncated = runner.step(self._act, self.np_random)
         term, trunc = terminated.item(0), truncated.item(0)  # (Python bools)

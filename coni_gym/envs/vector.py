@@ -165,7 +165,9 @@ class ConiVectorEnv(gym.vector.VectorEnv):
                                  f"{actions.shape}")
         a = self._act
         a[:] = actions
-        if not math.isfinite(a.sum()) and not np.isfinite(a).all():  # (the sum: the fast test)
+        with np.errstate(over="ignore"):  # (a sum of huge finite actions may overflow)
+            finite = math.isfinite(a.sum())
+        if not finite and not np.isfinite(a).all():  # (the sum: the fast test)
             bad = np.flatnonzero(~np.isfinite(a).all(axis=1))
             raise ValueError(f"actions contain NaN or inf in env(s) {bad[:10].tolist()}")
         runner = self.runner
