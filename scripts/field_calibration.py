@@ -78,6 +78,27 @@ TREND_PROBES: dict[str, tuple[str, dict[str, Any], dict[str, Any]]] = {
                                {"vehicle": {"yaw_rate_drift_lat": 0.5}}, {}),
 }
 
+#: what a 1.3x omega trend would take (not part of the profile): the paper's indoor setting (a
+#: motion-capture relative estimate, NOKOV, paper IV-B) and yaw-rate drifts at or near the top of
+#: their ranges, scored on the fixed-point *and* the fixed-plan rows of Table II
+_MOCAP_GRADE = {"pos": 0.001, "pos_per_m": 0.002, "vel": 0.005, "vel_per_m": 0.0, "att": 0.002,
+                "att_bias": 0.005, "est_rate": 100.0}
+JOINT_PROBES: dict[str, tuple[str, dict[str, Any], dict[str, Any]]] = {
+    "indoor": ("motion-capture estimate (1 mm, 0.1 deg, 100 Hz, 20 ms)", {"latency_est": 2},
+               _MOCAP_GRADE),
+    "indoor, slip drift 0.5": ("and yaw_rate_drift_lat 0.5 (its range's top)",
+                               {"latency_est": 2, "vehicle": {"yaw_rate_drift_lat": 0.5}},
+                               _MOCAP_GRADE),
+    "indoor, slip drift 0.5, yaw drift 0.15": (
+        "and yaw_rate_drift 0.15", {"latency_est": 2, "vehicle": {"yaw_rate_drift_lat": 0.5,
+                                                                   "yaw_rate_drift": 0.15}},
+        _MOCAP_GRADE),
+    "indoor, slip drift 0.5, yaw drift 0.2": (
+        "and yaw_rate_drift 0.2", {"latency_est": 2, "vehicle": {"yaw_rate_drift_lat": 0.5,
+                                                                  "yaw_rate_drift": 0.2}},
+        _MOCAP_GRADE),
+}
+
 #: the level's calibration: the drone side's two [fit] entries over their plausible ranges (the
 #: rotor drag in x and y, 1/s; actual / commanded thrust), every Table II row at
 #: ``--ablation-episodes`` episodes. The profile's values should be the grid's best: the most
@@ -188,9 +209,22 @@ def run_field(args: argparse.Namespace) -> dict[str, Any]:
                 for (r, v, w) in FIXED_POINT]
         out["ablations"][name] = {"what": what, "probe": name in TREND_PROBES, "rows": rows}
         print(name, [round(x["e_est"], 3) for x in rows], file=sys.stderr, flush=True)
+    for name, (what, pch, nch) in JOINT_PROBES.items():
+        prof, noise = field_variant(pch, nch)
+        out.setdefault("joint_probes", {})[name] = {
+            "what": what,
+            "fixed_point": [evaluate_row("hover", r, v, w, args.ablation_episodes, prof, noise)
+                            for (r, v, w) in FIXED_POINT],
+            "fixed_plan": [evaluate_row("landing", r, v, w, args.ablation_episodes, prof, noise)
+                           for (r, v, w) in FIXED_PLAN]}
+        print(name, [round(x["e_est"], 3) for x in out["joint_probes"][name]["fixed_point"]],
+              file=sys.stderr, flush=True)
     # the full profile at the ablations' episode count, as their reference
     out["ablation_reference"] = [evaluate_row("hover", r, v, w, args.ablation_episodes, "field",
                                               "field") for (r, v, w) in FIXED_POINT]
+    out["ablation_reference_plan"] = [
+        evaluate_row("landing", r, v, w, args.ablation_episodes, "field", "field")
+        for (r, v, w) in FIXED_PLAN]
     out["calibration"] = run_calibration(args)
     out["wall_time_s"] = time.perf_counter() - t0
     return out
@@ -370,6 +404,44 @@ def write_field_doc(res: dict[str, Any], stamp: str, path: Path, args: argparse.
     spread = max(no_veh) - min(no_veh)
     plan_ok = sum(abs(_deviation(x["field"]["e_est"], x["paper"])) <= GOAL_DEVIATION
                   for x in res["fixed_plan"])
+    joint = res["joint_probes"]
+
+    def counts(fp_rows: list[dict[str, Any]], plan_rows: list[dict[str, Any]]) -> str:
+        dfp = [_deviation(x["e_est"], p) for x, p in zip(fp_rows, FIXED_POINT.values(),
+                                                         strict=True)]
+        dpl = [_deviation(x["e_est"], p) for x, p in zip(plan_rows, FIXED_PLAN.values(),
+                                                         strict=True)]
+        return (f"{sum(abs(d) <= GOAL_DEVIATION for d in dfp)} / "
+                f"{sum(abs(d) <= UNRESOLVED_DEVIATION for d in dfp)} | "
+                f"{sum(abs(d) <= GOAL_DEVIATION for d in dpl)} | "
+                f"{100 * max(dpl, key=abs):+.0f} % | "
+                f"{min(x['success_rate'] for x in plan_rows):.2f}")
+
+    L += [
+        "",
+        "## What a 1.3× trend would take",
+        "",
+        "Variants that are not the profile, scored on both halves of Table II "
+        f"({args.ablation_episodes} episodes per row, seeds from 0): the paper's indoor setting "
+        "(its relative estimate from a NOKOV motion-capture system, IV-B: 1 mm, 0.1°, 100 Hz, "
+        "20 ms, against the CREPES-class device of the profile), then yaw-rate drifts of the "
+        "vehicle raised to or near the top of their ranges. Fixed point: e_est per "
+        "configuration [m], the ω trend, rows within ±25 % / ±40 %; fixed plan: rows within "
+        "±25 %, the worst row's deviation and the lowest success rate over the six rows.",
+        "",
+        "| variant | changes | " + " | ".join(f"({r:g}, {v:g}, {w:g})" for r, v, w in keys)
+        + " | ω trend | fixed point ±25 % / ±40 % | fixed plan ±25 % | worst fixed-plan row | "
+        "lowest landing success |",
+        "| --- | --- | " + " | ".join("---" for _ in keys) + " | --- | --- | --- | --- | --- |",
+        "| field | – | " + " | ".join(f"{x['e_est']:.3f}" for x in ref)
+        + f" | {_ratio(ref):.2f} | {counts(ref, res['ablation_reference_plan'])} |",
+    ]
+    for name, jp in joint.items():
+        L.append(f"| {name} | {jp['what']} | "
+                 + " | ".join(f"{x['e_est']:.3f}" for x in jp["fixed_point"])
+                 + f" | {_ratio(jp['fixed_point']):.2f} | "
+                 f"{counts(jp['fixed_point'], jp['fixed_plan'])} |")
+    reach = [n for n, jp in joint.items() if _ratio(jp["fixed_point"]) >= 1.3]
     cal = res["calibration"]
     best = best_calibration(cal)
     L += [
@@ -443,6 +515,21 @@ def write_field_doc(res: dict[str, Any], stamp: str, path: Path, args: argparse.
            "drone side's two [fit] entries, the rotor drag and the thrust mismatch, within "
            "their ranges (the calibration table): they raise every row alike.")
         + f" The fixed-plan rows: {plan_ok} of 6 within ±25 %.",
+        "* **A 1.3× trend costs the fixed plan.** The paper flew Table II indoors, most likely "
+        "on motion capture (IV-B: CREPES outdoors, NOKOV indoors); with that estimate the "
+        f"level drops and the trend is {_ratio(joint['indoor']['fixed_point']):.2f} ('indoor' "
+        "in the table above). "
+        + (f"Raising the vehicle's yaw-rate drifts on top reaches 1.3× ({', '.join(reach)}: "
+           + ", ".join(f"{_ratio(joint[n]['fixed_point']):.2f}" for n in reach)
+           + "), but the same yaw wander, seen by a drone 3-4 m out during a landing, takes "
+           "the fixed-plan rows beyond the paper's: "
+           + "; ".join(f"'{n}' has {counts(joint[n]['fixed_point'], joint[n]['fixed_plan']).split(' | ')[1]}"
+                       f" of 6 fixed-plan rows within ±25 % and a landing success down to "
+                       f"{min(x['success_rate'] for x in joint[n]['fixed_plan']):.2f}"
+                       for n in reach)
+           + ". The profile keeps the vehicle that fits both halves of Table II."
+           if reach else "No variant here reaches 1.3×.")
+        ,
         "",
         "Determinism: every number depends only on the seeds (the MPC's wall-clock budget is "
         "off); rerunning the command reproduces the tables exactly.",
