@@ -27,6 +27,9 @@ memoryless policy leaves (a v1 hover policy held offsets larger than its step-to
                          integral, m s, from zeros at each episode's start; a 5 cm offset held:
                          1; the clip keeps a manoeuvre's large transient errors out of it)
 
+Feature set ``v2i`` (39 floats) is ``v2`` and then the integral of ``v1i`` (36:39): a moving
+reference ahead and memory of the offset, for landing.
+
 Actions: the policy's ``a in [-1, 1]^4`` is a change around hover,
 ``env_action = clip(hover_action + scale * a, -1, 1)`` (scale 0.5: thrust +-4.5 m/s^2,
 rates +-1.57 rad/s around hover), so an untrained policy starts near hover.
@@ -108,6 +111,7 @@ def error_integral_features(integral: np.ndarray) -> np.ndarray:
 LOOKAHEAD_POS_S = (0.2, 0.5)
 LOOKAHEAD_VEL_S = 0.3
 N_FEATURES_V2 = N_FEATURES + 9
+N_FEATURES_V2I = N_FEATURES_V2 + 3
 
 
 def lookahead_features(ref_now: np.ndarray, ref_pos_ahead: list[np.ndarray],
@@ -132,29 +136,33 @@ def task_lookahead(task: Any, envs: np.ndarray, t: np.ndarray, ref_now: np.ndarr
 @dataclass(frozen=True)
 class FeatureSet:
     """A named set of policy features: its size and how an agent computes it for one step
-    (``integral``: it reads the episode's error integral, :func:`error_integral_step`)."""
+    (``lookahead``: the task's reference ahead, :func:`task_lookahead`; ``integral``: the
+    episode's error integral, :func:`error_integral_step`, last)."""
 
     name: str
     dim: int
     integral: bool = False
+    lookahead: bool = False
 
     def from_obs(self, obs: np.ndarray, g: float = 9.81, info: dict[str, Any] | None = None,
                  env: Any = None, integral: np.ndarray | None = None) -> np.ndarray:
-        f = policy_features(obs, g)
+        parts = [policy_features(obs, g)]
+        if self.lookahead:
+            task = env.unwrapped.task if env is not None else None
+            t = float(info["t"]) if info is not None and "t" in info else None
+            if task is None or t is None:
+                raise KeyError(f"feature set {self.name} needs the env's task and info['t']")
+            ref_now = np.asarray(obs, dtype=np.float64)[16:26]
+            parts.append(task_lookahead(task, np.zeros(1, dtype=np.int64), np.array([t]),
+                                        ref_now[None])[0])
         if self.integral:
             if integral is None:
                 raise KeyError(f"feature set {self.name} needs the episode's error integral")
-            return np.concatenate([f, error_integral_features(integral)])
-        if self.name == "v1":
-            return f
-        task = env.unwrapped.task if env is not None else None
-        t = float(info["t"]) if info is not None and "t" in info else None
-        if task is None or t is None:
-            raise KeyError("feature set v2 needs the env's task and info['t']")
-        ref_now = np.asarray(obs, dtype=np.float64)[16:26]
-        la = task_lookahead(task, np.zeros(1, dtype=np.int64), np.array([t]), ref_now[None])[0]
-        return np.concatenate([f, la])
+            parts.append(error_integral_features(integral))
+        return np.concatenate(parts) if len(parts) > 1 else parts[0]
 
 
-FEATURE_SETS = {"v1": FeatureSet("v1", N_FEATURES), "v2": FeatureSet("v2", N_FEATURES_V2),
-                "v1i": FeatureSet("v1i", N_FEATURES_V1I, integral=True)}
+FEATURE_SETS = {"v1": FeatureSet("v1", N_FEATURES),
+                "v2": FeatureSet("v2", N_FEATURES_V2, lookahead=True),
+                "v1i": FeatureSet("v1i", N_FEATURES_V1I, integral=True),
+                "v2i": FeatureSet("v2i", N_FEATURES_V2I, integral=True, lookahead=True)}

@@ -519,15 +519,16 @@ def write_field_doc(res: dict[str, Any], stamp: str, path: Path, args: argparse.
         "on motion capture (IV-B: CREPES outdoors, NOKOV indoors); with that estimate the "
         f"level drops and the trend is {_ratio(joint['indoor']['fixed_point']):.2f} ('indoor' "
         "in the table above). "
-        + (f"Raising the vehicle's yaw-rate drifts on top reaches 1.3× ({', '.join(reach)}: "
-           + ", ".join(f"{_ratio(joint[n]['fixed_point']):.2f}" for n in reach)
+        + ("Raising the vehicle's yaw-rate drifts on top reaches 1.3× ("
+           + ", ".join(f"'{n}': {_ratio(joint[n]['fixed_point']):.2f}" for n in reach)
            + "), but the same yaw wander, seen by a drone 3-4 m out during a landing, takes "
-           "the fixed-plan rows beyond the paper's: "
-           + "; ".join(f"'{n}' has {counts(joint[n]['fixed_point'], joint[n]['fixed_plan']).split(' | ')[1]}"
-                       f" of 6 fixed-plan rows within ±25 % and a landing success down to "
+           "the fixed-plan rows beyond the paper's ("
+           + "; ".join(f"'{n}': {counts(joint[n]['fixed_point'], joint[n]['fixed_plan']).split(' | ')[1]}"
+                       f" of 6 within ±25 %, landing success down to "
                        f"{min(x['success_rate'] for x in joint[n]['fixed_plan']):.2f}"
                        for n in reach)
-           + ". The profile keeps the vehicle that fits both halves of Table II."
+           + "), where the paper's real landings all succeeded with errors of 0.15-0.24 m. "
+           "The profile keeps the vehicle that fits both halves of Table II."
            if reach else "No variant here reaches 1.3×.")
         ,
         "",

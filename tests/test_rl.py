@@ -16,7 +16,7 @@ import coni_gym  # noqa: E402, F401
 from agents import make_agent  # noqa: E402
 from agents.sb3_features import N_FEATURES, policy_features  # noqa: E402
 from agents.sb3_policy import CHECKPOINTS, SB3Policy  # noqa: E402
-from coni_gym.envs import HoverPointEnv  # noqa: E402
+from coni_gym.envs import HoverPointEnv, LandingEnv  # noqa: E402
 from coni_gym.evaluation import make_env, run_episode  # noqa: E402
 from coni_gym.rl.sb3 import SB3VecEnv  # noqa: E402
 from coni_gym.rl.train import load_train_config, train  # noqa: E402
@@ -156,21 +156,25 @@ def test_v2_features_match_between_training_and_the_agent():
                                atol=1e-4)
 
 
-def test_v1i_error_integral_matches_between_training_and_the_agent():
+@pytest.mark.parametrize("features", ["v1i", "v2i"])
+def test_v1i_error_integral_matches_between_training_and_the_agent(features):
     """The error integral the policy is trained on (batched, reset with each episode) is what
-    the agent keeps (one env, reset by ``agent.reset()``), across an episode's end."""
+    the agent keeps (one env, reset by ``agent.reset()``), across an episode's end (``v2i``:
+    the reference ahead too, on a landing plan that moves)."""
     from agents.sb3_features import FEATURE_SETS
     from agents.sb3_policy import SB3Policy
     from coni_gym.envs import HoverPointEnv
 
     # (no noise: the vector env draws its noise from another stream than the single env)
-    kw = dict(noise="none", r=1.0, target="circle", target_kwargs={"v": 1.0, "omega": 0.5},
-              max_episode_steps=30)
-    venv = SB3VecEnv(HoverPointEnv, 1, features="v1i", seed=5, **kw)
+    kw = dict(noise="none", r=1.0 if features == "v1i" else 3.0, target="circle",
+              target_kwargs={"v": 1.0, "omega": 0.5}, max_episode_steps=30)
+    task, cls = ("hover", HoverPointEnv) if features == "v1i" else ("landing", LandingEnv)
+    venv = SB3VecEnv(cls, 1, features=features, seed=5, **kw)
     feats = venv.reset()
-    assert feats.shape == (1, FEATURE_SETS["v1i"].dim)
-    env = make_env("hover", **kw)
-    agent = SB3Policy(None, env=env, features="v1i", hover_action=env.unwrapped.core.hover_action)
+    assert feats.shape == (1, FEATURE_SETS[features].dim)
+    env = make_env(task, **kw)
+    agent = SB3Policy(None, env=env, features=features,
+                      hover_action=env.unwrapped.core.hover_action)
     obs, info = env.reset(seed=5)
     agent.reset()
     np.testing.assert_allclose(feats[0], agent.policy_input(obs, info), atol=1e-5)
@@ -187,9 +191,11 @@ def test_v1i_error_integral_matches_between_training_and_the_agent():
             assert done[0]
         np.testing.assert_allclose(feats[0], agent.policy_input(obs, info), atol=1e-4)
         if k == 25:
-            assert np.abs(feats[0, 27:]).max() > 0.01  # the integral has built up
+            assert np.abs(feats[0, -3:]).max() > 0.01  # the integral has built up
+            if features == "v2i":
+                assert np.abs(feats[0, 27:36]).max() > 0.01  # the landing plan moves
         if k == 30:
-            assert np.abs(feats[0, 27:]).max() < 0.01  # and starts again from zero
+            assert np.abs(feats[0, -3:]).max() < 0.01  # and starts again from zero
 
 
 def test_asymmetric_actor_ignores_the_privileged_part(tmp_path):

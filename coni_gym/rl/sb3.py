@@ -4,7 +4,8 @@ What it adds to the env for training (all optional, all off by default):
 
 * ``features``: the policy's fixed features (``v1``: 27 from the observation; ``v2``: 36, with the
   task's reference ahead; ``v1i``: 30, v1 and a leaky integral of the position error kept per
-  episode), see :mod:`agents.sb3_features`; actions are a change around hover.
+  episode; ``v2i``: 39, v2 and that integral), see :mod:`agents.sb3_features`; actions are a
+  change around hover.
 * ``privileged``: an asymmetric actor-critic's observation, ``[features, truth]``: the critic
   (training only) also reads :func:`privileged_state` (true errors, the target's rates, the
   drone's rates and thrust, episode time, task progress); the actor reads the features only.
@@ -156,7 +157,7 @@ class SB3VecEnv(VecEnv):
     def _features(self, obs: np.ndarray, t: np.ndarray,
                   integral: np.ndarray | None = None) -> np.ndarray:
         f = policy_features(obs, self.g)
-        if self.features == "v2":
+        if FEATURE_SETS[self.features].lookahead:
             la = task_lookahead(self.task, self._envs, t, obs[:, 16:26].astype(np.float64))
             f = np.concatenate([f, la], axis=1)
         if integral is not None:
