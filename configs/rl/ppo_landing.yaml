@@ -7,6 +7,11 @@
 # the evaluated policy do), so the policy learns the approach and the touchdown.
 # Actions over the whole box around hover (action_scale 1) with a smaller log_std_init, as for
 # hover and orbit: validation success 0.50 against 0.44 with action_scale 0.5 and log_std_init -1.
+# On the validation suite's landing-val split (coni-gym benchmark --agent runs/RUN/best_model.zip
+# --suite validation --split landing-val --json):
+#   this config's shipped checkpoint:                                success 0.50, e_true 0.456 m;
+#   features v2i (v2 and the hover policy's error integral), 15 min:  success 0.31, e_true 0.399 m
+#     (tracks the plan closer, but lands harder: touchdown tilt 11.6 deg, lateral 0.34 m/s).
 algo: ppo
 task: landing
 timesteps: 20000000
