@@ -6,6 +6,10 @@
 # time. (With action_scale 0.5, log_std_init -1 and 8 minutes the best validation error was
 # 0.49 m; widening omega to [0, 1.2] with two large-r validation cases made it worse here:
 # 0.375 m against 0.249 m on a common validation set, seeds 10000+.)
+# On the validation suite's orbit-val split (coni-gym benchmark --agent runs/RUN/best_model.zip
+# --suite validation --split orbit-val --json):
+#   this config's shipped checkpoint:                                 e_true 0.249 m, failures 0.125;
+#   features v2i (v2 and the hover policy's error integral), 15 min:  e_true 0.360 m, failures 0.312.
 algo: ppo
 task: orbit
 timesteps: 20000000
