@@ -209,8 +209,10 @@ class ConiEnv(gym.Env):
             if a.shape != (4,):
                 raise ValueError(f"action must have shape (4,), got {a.shape}")
         row = self._act_row
-        row[:] = a  # as float64, so that the dot below overflows only past 1e154
-        if not math.isfinite(row.dot(row)) and not np.isfinite(row).all():  # (dot: the fast test)
+        row[:] = a
+        # the fast test: a sum of Python floats (it overflows to inf without a warning; the
+        # full test then tells a huge finite action from NaN or inf)
+        if not math.isfinite(sum(row.tolist())) and not np.isfinite(row).all():
             raise ValueError(f"action contains NaN or inf: {row.tolist()}")
         runner = self.runner
         reward, terminated, truncated = runner.step(self._act, self.np_random)
