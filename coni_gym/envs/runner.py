@@ -323,41 +323,32 @@ class EpisodeRunner:
         failed = self.task.failed(self._every, term, mean_err)
         return self.task.success(self._every, failed, term, self)
 
-    def episode_metrics_rows(self, envs: np.ndarray) -> dict[str, np.ndarray]:
-        """The metrics of the episodes of ``envs`` (an index array) as they stand now (final
-        at their end), one array per metric in the order of ``envs``: the paper's and the
-        task's own (NaN where a task metric does not apply)."""
-        envs = np.asarray(envs, dtype=np.int64)
-        steps = self.ep_steps[envs]
-        n = np.maximum(steps, 1)
-        sums = self.ep_sums[envs]
-        codes = self.metrics[envs, M_TERM].astype(np.int64)
-        mean_est = sums[:, 0] / n
-        failed = np.asarray(self.task.failed(envs, codes, mean_est), dtype=np.bool_)
-        out: dict[str, np.ndarray] = {
-            "steps": steps.astype(np.int64),
+    def episode_metrics(self, b: int) -> dict[str, Any]:
+        """The metrics of env ``b``'s episode as they stand now (JSON-ready Python values;
+        final at the episode's end): the paper's and the task's own (NaN ones as None)."""
+        steps = self.ep_steps.item(b)
+        n = max(steps, 1)
+        s_est, s_true, s_effort, ret = self.ep_sums[b].tolist()
+        code = int(self.metrics.item(b, M_TERM))
+        # the task's hooks take an env index and numpy scalars as well as arrays
+        term = _TERM_CODES[code]
+        failed = self.task.failed(b, term, np.float64(s_est / n))
+        out: dict[str, Any] = {
+            "steps": steps,
             "duration_s": steps * self.dt,
-            "mean_tracking_error": mean_est,
-            "mean_tracking_error_true": sums[:, 1] / n,
-            "control_effort": sums[:, 2] / n,
-            "return": sums[:, 3].copy(),
-            "terminated": codes != TERM_NONE,
-            "termination_reason": _REASONS[codes],
-            "failed": failed,
-            "success": np.asarray(self.task.success(envs, failed, codes, self),
-                                  dtype=np.bool_),
+            "mean_tracking_error": s_est / n,
+            "mean_tracking_error_true": s_true / n,
+            "control_effort": s_effort / n,
+            "return": ret,
+            "terminated": code != TERM_NONE,
+            "termination_reason": TERM_REASONS[code],
+            "failed": bool(failed),
+            "success": bool(self.task.success(b, failed, term, self)),
         }
         if self._task_metrics:
-            out.update(self.task.episode_metrics(envs, self))
-        return out
-
-    def episode_metrics(self, b: int) -> dict[str, Any]:
-        """Row ``b`` of :meth:`episode_metrics_rows` as JSON-ready Python values (NaN task
-        metrics as None)."""
-        out: dict[str, Any] = {}
-        for k, v in self.episode_metrics_rows(np.array([b])).items():
-            x = v[0].item() if isinstance(v[0], np.generic) else v[0]
-            out[k] = None if isinstance(x, float) and math.isnan(x) else x
+            for k, v in self.task.episode_metrics(b, self).items():
+                x = v.item()
+                out[k] = None if isinstance(x, float) and math.isnan(x) else x
         return out
 
     # -- info ------------------------------------------------------------------------------------
