@@ -11,7 +11,9 @@
 # --suite validation --split landing-val --json):
 #   this config's shipped checkpoint:                                success 0.50, e_true 0.456 m;
 #   features v2i (v2 and the hover policy's error integral), 15 min:  success 0.31, e_true 0.399 m
-#     (tracks the plan closer, but lands harder: touchdown tilt 11.6 deg, lateral 0.34 m/s).
+#     (tracks the plan closer, but lands harder: touchdown tilt 11.6 deg, lateral 0.34 m/s);
+#   v2i and touchdown_bonus 1500, 15 min:                            success 0.44, e_true 0.528 m
+#     (soft touchdowns, 0.15 m/s, 3.1 deg, every one settled, but only 0.56 of episodes touch down).
 algo: ppo
 task: landing
 timesteps: 20000000
