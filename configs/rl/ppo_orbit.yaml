@@ -10,7 +10,7 @@
 # --suite validation --split orbit-val --json):
 #   this config's shipped checkpoint:                                 e_true 0.249 m, failures 0.125;
 #   features v2i (v2 and the hover policy's error integral), 15 min:  e_true 0.360 m, failures 0.312;
-#   r drawn in [1, 2.3] m (the benchmark's failures were at r = 1.9), 15 min: e_true 0.362 m,
+#   r drawn in [1, 2.3] m (the benchmark's failures: r = 1.85, 1.97), 15 min: e_true 0.362 m,
 #     failures 0.25.
 algo: ppo
 task: orbit
