@@ -144,22 +144,34 @@ class FeatureSet:
     integral: bool = False
     lookahead: bool = False
 
-    def from_obs(self, obs: np.ndarray, g: float = 9.81, info: dict[str, Any] | None = None,
-                 env: Any = None, integral: np.ndarray | None = None) -> np.ndarray:
+    def assemble(self, obs: np.ndarray, g: float = 9.81, lookahead: np.ndarray | None = None,
+                 integral: np.ndarray | None = None) -> np.ndarray:
+        """The features of observations ``obs (..., 26)`` (one or a batch), given the parts
+        the set reads beyond them: the reference ahead (:func:`task_lookahead`, ``(..., 9)``)
+        and the error integral (``(..., 3)``), in this order."""
         parts = [policy_features(obs, g)]
         if self.lookahead:
-            task = env.unwrapped.task if env is not None else None
-            t = float(info["t"]) if info is not None and "t" in info else None
-            if task is None or t is None:
+            if lookahead is None:
                 raise KeyError(f"feature set {self.name} needs the env's task and info['t']")
-            ref_now = np.asarray(obs, dtype=np.float64)[16:26]
-            parts.append(task_lookahead(task, np.zeros(1, dtype=np.int64), np.array([t]),
-                                        ref_now[None])[0])
+            parts.append(np.asarray(lookahead, dtype=np.float32))
         if self.integral:
             if integral is None:
                 raise KeyError(f"feature set {self.name} needs the episode's error integral")
             parts.append(error_integral_features(integral))
-        return np.concatenate(parts) if len(parts) > 1 else parts[0]
+        return np.concatenate(parts, axis=-1) if len(parts) > 1 else parts[0]
+
+    def from_obs(self, obs: np.ndarray, g: float = 9.81, info: dict[str, Any] | None = None,
+                 env: Any = None, integral: np.ndarray | None = None) -> np.ndarray:
+        """:meth:`assemble` for one step of one env (the reference ahead read from ``env``'s
+        task at ``info['t']``)."""
+        la = None
+        task = env.unwrapped.task if env is not None else None
+        t = float(info["t"]) if info is not None and "t" in info else None
+        if self.lookahead and task is not None and t is not None:
+            ref_now = np.asarray(obs, dtype=np.float64)[16:26]
+            la = task_lookahead(task, np.zeros(1, dtype=np.int64), np.array([t]),
+                                ref_now[None])[0]
+        return self.assemble(obs, g, la, integral)
 
 
 FEATURE_SETS = {"v1": FeatureSet("v1", N_FEATURES),

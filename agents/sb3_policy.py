@@ -237,7 +237,7 @@ class SB3Policy:
         self.n_actor = int(self.meta.get("actor_obs_dim", 0)) or None
         self.fallbacks = 0  # malformed observations answered with hover
         self._safe = self.hover_action.astype(np.float32)
-        self._integral = np.zeros(3)  # feature set v1i: this episode's error integral
+        self._integral = np.zeros(3)  # feature sets v1i, v2i: this episode's error integral
 
     @classmethod
     def load(cls, path: str | Path, env: Any, idle_on_touchdown: bool = True) -> SB3Policy:
@@ -273,12 +273,12 @@ class SB3Policy:
                         idle_on_touchdown=idle_on_touchdown)
 
     def reset(self, seed: int | None = None) -> None:
-        """A new episode: the error integral (feature set ``v1i``) starts from zeros."""
+        """A new episode: the error integral (feature sets ``v1i``, ``v2i``) starts from zeros."""
         self._integral = np.zeros(3)
 
     def policy_input(self, obs: np.ndarray, info: dict[str, Any] | None = None) -> np.ndarray:
         """What the network reads for ``obs`` (and ``info``, for features that need time);
-        with feature set ``v1i`` it also advances the episode's error integral."""
+        with feature sets ``v1i``, ``v2i`` it also advances the episode's error integral."""
         if self.obs == "plain":
             x = np.asarray(obs, dtype=np.float32)
             return self.normalizer(x) if self.normalizer is not None else x

@@ -37,9 +37,7 @@ from stable_baselines3.common.vec_env import VecEnv
 
 from agents.sb3_features import (
     FEATURE_SETS,
-    error_integral_features,
     error_integral_step,
-    policy_features,
     policy_to_env_action,
     task_lookahead,
 )
@@ -125,7 +123,7 @@ class SB3VecEnv(VecEnv):
         self._actions = np.zeros((num_envs, 4), np.float32)
         self._envs = np.arange(num_envs)
         self._prev_err = np.zeros(num_envs)
-        # feature set v1i: each env's error integral this episode (None: the set has none)
+        # feature sets v1i, v2i: each env's error integral this episode (None: the set has none)
         self._integral = np.zeros((num_envs, 3)) if FEATURE_SETS[features].integral else None
         self.idle_on_touchdown = bool(idle_on_touchdown)
         self._touched = np.zeros(num_envs, bool)
@@ -156,16 +154,13 @@ class SB3VecEnv(VecEnv):
     # -- observations --------------------------------------------------------------------------
     def _features(self, obs: np.ndarray, t: np.ndarray,
                   integral: np.ndarray | None = None) -> np.ndarray:
-        f = policy_features(obs, self.g)
-        if FEATURE_SETS[self.features].lookahead:
-            la = task_lookahead(self.task, self._envs, t, obs[:, 16:26].astype(np.float64))
-            f = np.concatenate([f, la], axis=1)
-        if integral is not None:
-            f = np.concatenate([f, error_integral_features(integral)], axis=1)
-        return f
+        fs = FEATURE_SETS[self.features]
+        la = (task_lookahead(self.task, self._envs, t, obs[:, 16:26].astype(np.float64))
+              if fs.lookahead else None)
+        return fs.assemble(obs, self.g, la, integral)
 
     def _advance_integral(self, obs: np.ndarray) -> np.ndarray | None:
-        """The error integrals once ``obs`` is observed (v1i; None for the other sets)."""
+        """The error integrals once ``obs`` is observed (v1i, v2i; None for the other sets)."""
         if self._integral is None:
             return None
         return error_integral_step(self._integral, obs, self.runner.dt)
