@@ -116,7 +116,8 @@ def test_yaml_text_parses_or_fails_in_one_line(text):
     "algo": st.sampled_from(["ppo", "sac", "td3", "dqn"]),
     "task": st.sampled_from(["hover", "landing", "x"]),
     "timesteps": numbers, "seed": numbers, "num_envs": numbers, "action_scale": numbers,
-    "torch_threads": numbers, "max_wall_minutes": numbers, "lr_schedule": values,
+    "torch_threads": numbers, "update_threads": numbers, "max_wall_minutes": numbers,
+    "lr_schedule": values,
     "algo_kwargs": st.dictionaries(st.sampled_from(
         ["n_steps", "batch_size", "gamma", "learning_rate", "tau", "junk"]), numbers, max_size=3),
     "eval": st.one_of(values, st.fixed_dictionaries({}, optional={

@@ -84,6 +84,35 @@ def test_training_writes_model_config_and_curve(tmp_path):
     assert list((tmp_path / "run" / "tb").iterdir())  # TensorBoard event files
 
 
+def test_gradient_updates_run_on_update_threads(tmp_path, monkeypatch):
+    """Rollouts and evaluation on ``torch_threads``, the updates on ``update_threads``."""
+    import torch
+    from stable_baselines3 import PPO
+
+    seen: list[int] = []
+    real_train = PPO.train
+
+    def train_spy(self, *a, **kw):  # the real update, noting its thread count
+        seen.append(torch.get_num_threads())
+        return real_train(self, *a, **kw)
+
+    monkeypatch.setattr(PPO, "train", train_spy)
+    threads0 = torch.get_num_threads()
+    cfg = load_train_config(None, algo="ppo", task="hover", timesteps=1024, num_envs=4,
+                            torch_threads=1, update_threads=2,
+                            algo_kwargs={"n_steps": 128, "batch_size": 256, "n_epochs": 1},
+                            eval={"every_steps": 10**6, "configs": [[1.0, 1.0, 0.5]],
+                                  "max_episode_steps": 20})
+    try:
+        train(cfg, tmp_path / "run", progress=False)
+        assert seen and set(seen) == {2}
+        assert torch.get_num_threads() == 1  # back to torch_threads once training ends
+    finally:
+        torch.set_num_threads(threads0)
+    with pytest.raises(ValueError, match="update_threads"):
+        load_train_config(None, update_threads=0)
+
+
 def test_bad_training_config_names_the_key(tmp_path):
     with pytest.raises(ValueError, match="unknown key.*learning_rat"):
         load_train_config(None, learning_rat=0.1)
@@ -196,6 +225,36 @@ def test_v1i_error_integral_matches_between_training_and_the_agent(features):
                 assert np.abs(feats[0, 27:36]).max() > 0.01  # the landing plan moves
         if k == 30:
             assert np.abs(feats[0, -3:]).max() < 0.01  # and starts again from zero
+
+
+def test_critic_reads_the_running_mean_error():
+    """``critic_mean_error``: one more critic input, the episode's mean e_i over 0.30 m so far,
+    also in the terminal observation, and zero again in the next episode."""
+    from coni_gym.rl.sb3 import N_PRIVILEGED
+
+    venv = SB3VecEnv(HoverPointEnv, 3, privileged=True, critic_mean_error=True,
+                     max_episode_steps=25)
+    assert venv.observation_space.shape == (N_FEATURES + N_PRIVILEGED + 1,)
+    obs = venv.reset()
+    assert np.all(obs[:, -1] == 0.0)
+    for k in range(25):
+        venv.step_async(np.zeros((3, 4), np.float32))
+        obs, _, done, infos = venv.step_wait()
+        if k == 10:
+            mean = venv.runner.ep_sums[:, 0] / venv.runner.ep_steps / 0.30
+            np.testing.assert_allclose(obs[:, -1], mean, rtol=1e-5)
+            assert np.all(obs[:, -1] > 0.0)
+    assert done.all()
+    for i in range(3):
+        final = infos[i]["terminal_observation"]
+        np.testing.assert_allclose(final[-1], infos[i]["mean_tracking_error"] / 0.30, rtol=1e-5)
+    assert np.all(obs[:, -1] == 0.0)  # the next episodes start from zero
+    with pytest.raises(ValueError, match="critic_mean_error needs privileged"):
+        SB3VecEnv(HoverPointEnv, 2, critic_mean_error=True)
+    with pytest.raises(ValueError, match="critic_mean_error needs privileged"):
+        load_train_config(None, critic_mean_error=True)
+    with pytest.raises(ValueError, match="critic_mean_error.*must be bool"):
+        load_train_config(None, privileged=True, critic_mean_error="yes")
 
 
 def test_asymmetric_actor_ignores_the_privileged_part(tmp_path):

@@ -15,6 +15,9 @@
 #     (0.018-0.07 m on 12 episodes, 2 fast random targets lost);
 #   features v1, 12 min (the checkpoint shipped before), 3.0M steps:  0.086 m, success 1.0;
 #   features v1, 15 min, an evaluation every 500k steps:              0.230 m, success 0.81.
+#   this config with a 128x128 critic and two update threads (7.6M steps): 0.066 m, success 1.0;
+#     and with critic_mean_error too (10.2M steps; its best in-run point 0.30 m, success 0.8):
+#     not better, not evaluated further.
 algo: ppo
 task: hover
 timesteps: 20000000

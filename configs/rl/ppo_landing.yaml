@@ -7,9 +7,16 @@
 # the evaluated policy do), so the policy learns the approach and the touchdown.
 # Actions over the whole box around hover (action_scale 1) with a smaller log_std_init, as for
 # hover and orbit: validation success 0.50 against 0.44 with action_scale 0.5 and log_std_init -1.
+# The critic also reads the episode's running mean e_i (critic_mean_error): the bonus is paid
+# only if that mean stays below the paper's 0.30 m, which no single state shows, so without it
+# the critic could not tell a landing that will pay from one that will not. A 128x128 critic
+# (256x256 before) and two torch threads for the updates (update_threads) train 1.8x faster
+# here (9.8k against 5.5k steps/s), so the 15 minutes reach 8.9M steps instead of 5.0M.
 # On the validation suite's landing-val split (coni-gym benchmark --agent runs/RUN/best_model.zip
 # --suite validation --split landing-val --json):
-#   this config's shipped checkpoint:                                success 0.50, e_true 0.456 m;
+#   this config's shipped checkpoint (8.0M steps):                   success 0.625, e_true 0.404 m;
+#   the same without critic_mean_error, 15 min (9.2M steps):          success 0.5625, e_true 0.824 m;
+#   the config before (256x256 critic, one thread, 5.0M steps):       success 0.50, e_true 0.456 m;
 #   features v2i (v2 and the hover policy's error integral), 15 min:  success 0.31, e_true 0.399 m
 #     (tracks the plan closer, but lands harder: touchdown tilt 11.6 deg, lateral 0.34 m/s);
 #   v2i and touchdown_bonus 1500, 15 min:                            success 0.44, e_true 0.528 m
@@ -27,6 +34,7 @@ env:
   randomize: {r: [3.0, 5.0], v: [0.0, 2.0], omega: [0.0, 2.0]}
 features: v2
 privileged: true
+critic_mean_error: true
 shaping: {progress: 10.0, precision: 1.0, precision_scale: 0.1, touchdown_bonus: 600.0}
 curriculum: {start: 0.1, until: 0.4, keys: [v, omega]}
 action_scale: 1.0
@@ -41,7 +49,7 @@ algo_kwargs:
   ent_coef: 0.0
 lr_schedule: linear
 policy_kwargs:
-  net_arch: {pi: [128, 128], vf: [256, 256]}
+  net_arch: {pi: [128, 128], vf: [128, 128]}
   log_std_init: -1.7
 eval:
   every_steps: 1000000
@@ -49,4 +57,5 @@ eval:
             [4.5, 1.5, 0.8, s-shape], [4.0, 1.0, 0.8, deck]]
   episodes: 1
 torch_threads: 1
+update_threads: 2
 idle_on_touchdown: true

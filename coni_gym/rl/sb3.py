@@ -9,6 +9,10 @@ What it adds to the env for training (all optional, all off by default):
 * ``privileged``: an asymmetric actor-critic's observation, ``[features, truth]``: the critic
   (training only) also reads :func:`privileged_state` (true errors, the target's rates, the
   drone's rates and thrust, episode time, task progress); the actor reads the features only.
+  With ``critic_mean_error`` the critic also reads the episode's running mean e_i (the
+  estimate's, over the paper's 0.30 m failure threshold): the success rule, and so the landing
+  bonus, depends on that mean, which no single state shows; with it the critic's state is
+  Markov for the reward it predicts.
 * ``shaping``: extra reward terms for training only, from the truth:
   ``precision * exp(-e_true / precision_scale)`` (a sharp kernel for the last centimetres)
   and ``progress * (e_prev - gamma e_true)`` (potential-based: pays for getting closer,
@@ -42,7 +46,7 @@ from agents.sb3_features import (
     task_lookahead,
 )
 from coni_gym.envs.vector import ConiVectorEnv
-from coni_gym.spec import IDLE_ACTION
+from coni_gym.spec import FAILURE_THRESHOLD, IDLE_ACTION
 
 #: entries of :func:`privileged_state`
 N_PRIVILEGED = 21
@@ -95,7 +99,8 @@ class SB3VecEnv(VecEnv):
     def __init__(self, env_cls: type, num_envs: int, action_scale: float = 0.5, seed: int = 0,
                  features: str = "v1", privileged: bool = False,
                  shaping: dict[str, float] | None = None, plan_cache_step: float = 0.05,
-                 idle_on_touchdown: bool = True, **env_kwargs: Any) -> None:
+                 idle_on_touchdown: bool = True, critic_mean_error: bool = False,
+                 **env_kwargs: Any) -> None:
         if features not in FEATURE_SETS:
             raise ValueError(f"features must be one of {sorted(FEATURE_SETS)}, got {features!r}")
         shaping = dict(shaping or {})
@@ -114,8 +119,11 @@ class SB3VecEnv(VecEnv):
         self.features = features
         self.n_features = FEATURE_SETS[features].dim
         self.privileged = bool(privileged)
+        if critic_mean_error and not self.privileged:
+            raise ValueError("critic_mean_error needs privileged=True (it is a critic input)")
+        self.critic_mean_error = bool(critic_mean_error)
         self.shaping = shaping
-        dim = self.n_features + (N_PRIVILEGED if self.privileged else 0)
+        dim = self.n_features + (N_PRIVILEGED + self.critic_mean_error if self.privileged else 0)
         obs_space = gym.spaces.Box(-10.0, 10.0, (dim,), np.float32)
         act_space = gym.spaces.Box(-1.0, 1.0, (4,), np.float32)
         super().__init__(num_envs, obs_space, act_space)
@@ -171,9 +179,17 @@ class SB3VecEnv(VecEnv):
 
     def _priv_now(self) -> np.ndarray:
         r = self.runner
-        return privileged_state(r.rel, r.ref, r.target_state[:, 13:16], r.target_state[:, 16:19],
+        priv = privileged_state(r.rel, r.ref, r.target_state[:, 13:16], r.target_state[:, 16:19],
                                 r.drone[:, 10:13], r.drone[:, 13],
                                 r.steps / r.max_episode_steps, self._progress(), self.g)
+        return self._with_mean_error(priv, r.ep_sums[:, 0] / np.maximum(r.ep_steps, 1))
+
+    def _with_mean_error(self, priv: np.ndarray, mean_err: np.ndarray) -> np.ndarray:
+        """``priv`` and, with ``critic_mean_error``, the running mean e_i over the threshold."""
+        if not self.critic_mean_error:
+            return priv
+        col = np.clip(np.asarray(mean_err, np.float64) / FAILURE_THRESHOLD, 0.0, 10.0)
+        return np.concatenate([priv, col[:, None].astype(np.float32)], axis=1)
 
     def _observe(self, obs: np.ndarray, t: np.ndarray, priv: np.ndarray | None,
                  integral: np.ndarray | None = None) -> np.ndarray:
@@ -225,11 +241,12 @@ class SB3VecEnv(VecEnv):
             if self.privileged:  # the final state is in info (computed before the reset)
                 wd, wt = info["world"]["drone"], info["world"]["target"]
                 t_final = np.asarray(info["t"])
-                final_priv = privileged_state(
+                final_priv = self._with_mean_error(privileged_state(
                     np.asarray(info["rel_state"]), np.asarray(info["ref"]), wt["omega"],
                     wt["beta"], wd["body_rate"], np.asarray(wd["thrust"]),
                     np.round(t_final / self.runner.dt) / self.runner.max_episode_steps,
-                    self._final_progress(info), self.g)
+                    self._final_progress(info), self.g),
+                    info["episode_metrics"]["mean_tracking_error"])
             t_final = np.asarray(info["t"], dtype=np.float64)
             final = self._observe(info["final_obs"], t_final, final_priv,
                                   self._advance_integral(info["final_obs"]))

@@ -107,7 +107,10 @@ class TrainConfig:
     algo_kwargs: dict[str, Any] = field(default_factory=dict)
     policy_kwargs: dict[str, Any] = field(default_factory=dict)
     eval: EvalConfig = field(default_factory=EvalConfig)
+    #: torch threads while collecting rollouts and evaluating (small batches: one is fastest)
     torch_threads: int = num(1, ge=1, le=1024, integer=True)
+    #: torch threads for the gradient updates (large batches); None: ``torch_threads``
+    update_threads: int | None = num(None, ge=1, le=1024, integer=True)
     #: "constant", or "linear": the learning rate falls linearly to zero over the run
     lr_schedule: str = "constant"
     #: stop when this much wall time has passed (the best checkpoint is kept); None: no limit
@@ -118,6 +121,9 @@ class TrainConfig:
     features: str = "v1"
     #: PPO only: an asymmetric actor-critic, the critic also reads the privileged truth
     privileged: bool = False
+    #: with privileged: the critic also reads the episode's running mean e_i over the failure
+    #: threshold (the success rule, and so the landing bonus, depends on it)
+    critic_mean_error: bool = False
     #: training-only reward terms (coni_gym.rl.sb3): precision, precision_scale, progress
     shaping: dict[str, float] = field(default_factory=dict)
     curriculum: CurriculumConfig = field(default_factory=CurriculumConfig)
@@ -146,6 +152,8 @@ class TrainConfig:
         if self.features not in FEATURE_SETS:
             raise ConfigError(f"features must be one of {sorted(FEATURE_SETS)}, got "
                              f"{self.features!r}")
+        if self.critic_mean_error and not self.privileged:
+            raise ConfigError("critic_mean_error needs privileged: true (it is a critic input)")
         if self.privileged and self.algo != "ppo":
             raise ConfigError("privileged (an asymmetric actor-critic) needs algo: ppo")
         bad_keys = sorted(set(self.curriculum.keys) - {"v", "omega", "r"})
@@ -280,7 +288,8 @@ def train(cfg: TrainConfig, out: str | Path, progress: bool = True) -> dict[str,
     venv = SB3VecEnv(_env_cls(cfg.task), cfg.num_envs, action_scale=cfg.action_scale,
                      seed=cfg.seed, features=cfg.features, privileged=cfg.privileged,
                      shaping={**cfg.shaping, "gamma": cfg.algo_kwargs.get("gamma", 0.99)},
-                     idle_on_touchdown=cfg.idle_on_touchdown, **_vec_env_kwargs(cfg))
+                     idle_on_touchdown=cfg.idle_on_touchdown,
+                     critic_mean_error=cfg.critic_mean_error, **_vec_env_kwargs(cfg))
     algo_kwargs = dict(cfg.algo_kwargs)
     if cfg.lr_schedule == "linear":  # SB3 passes the remaining progress, 1 -> 0
         lr0 = float(algo_kwargs.get("learning_rate", 3e-4))
@@ -371,8 +380,15 @@ def train(cfg: TrainConfig, out: str | Path, progress: bool = True) -> dict[str,
                             timesteps=n)
                 self.model.save(out / "best_model.zip")
 
+        def _on_rollout_start(self) -> None:
+            torch.set_num_threads(cfg.torch_threads)
+
+        def _on_rollout_end(self) -> None:  # the update that follows runs on large batches
+            torch.set_num_threads(cfg.update_threads or cfg.torch_threads)
+
         def _on_training_end(self) -> None:
             self.bar.close()
+            torch.set_num_threads(cfg.torch_threads)
 
     monitor = Monitor()
     model.learn(cfg.timesteps, callback=monitor, tb_log_name=cfg.algo,

@@ -38,8 +38,8 @@ policy_kwargs:
     - 128
     - 128
     vf:
-    - 256
-    - 256
+    - 128
+    - 128
   log_std_init: -1.7
 eval:
   every_steps: 1000000
@@ -68,10 +68,12 @@ eval:
   seed: 10000
   max_episode_steps: null
 torch_threads: 1
+update_threads: 2
 lr_schedule: linear
 max_wall_minutes: 15.0
 features: v2
 privileged: true
+critic_mean_error: true
 shaping:
   progress: 10.0
   precision: 1.0
