@@ -12,6 +12,9 @@
 #   features v2i (v2 and the hover policy's error integral), 15 min:  e_true 0.360 m, failures 0.312;
 #   r drawn in [1, 2.3] m (the benchmark's failures: r = 1.85, 1.97), 15 min: e_true 0.362 m,
 #     failures 0.25.
+#   a 128x128 critic, two update threads and critic_mean_error, 15 min (9.6M steps): e_true
+#     0.504 m, failures 0.25; 512 envs, 32-step rollouts, 4 epochs, two threads (23.8M steps):
+#     e_true 0.311 m, failures 0.125.
 algo: ppo
 task: orbit
 timesteps: 20000000
