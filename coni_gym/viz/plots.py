@@ -438,8 +438,11 @@ def plot_learning_curve(curve: list[dict[str, Any]], png: str | Path, title: str
     ax.set_ylabel("mean true tracking error [m]")
     ax.set_yscale("log")
     ax.yaxis.set_major_formatter(FormatStrFormatter("%g"))
-    ax.yaxis.set_minor_formatter(FuncFormatter(  # label 0.2, 0.5, 2, 5, ... only
-        lambda v, _: f"{v:g}" if v > 0 and round(v / 10 ** np.floor(np.log10(v))) in (2, 5)
+    lo, hi = ax.get_ylim()
+    # label 0.2, 0.5, 2, 5, ...; within less than a decade, every minor tick (else one label)
+    digits = range(2, 10) if hi < 10 * lo else (2, 5)
+    ax.yaxis.set_minor_formatter(FuncFormatter(
+        lambda v, _: f"{v:g}" if v > 0 and round(v / 10 ** np.floor(np.log10(v))) in digits
         else ""))
     ax.tick_params(axis="y", which="minor", labelsize=7)
     ax.grid(alpha=0.3, which="both")
