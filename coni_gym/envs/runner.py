@@ -316,11 +316,14 @@ class EpisodeRunner:
         return self._reward, self._terminated, self._truncated
 
     # -- episode metrics -------------------------------------------------------------------------
+    def mean_error_so_far(self) -> np.ndarray:
+        """Per env: the episode's mean e_i (the estimate's, the paper's metric) up to now."""
+        return self.ep_sums[:, 0] / np.maximum(self.ep_steps, 1)
+
     def success_so_far(self) -> np.ndarray:
         """Per env: would the episode succeed if it ended now, untruncated? (final at its end)"""
         term = self.metrics[:, M_TERM].astype(np.int64)
-        mean_err = self.ep_sums[:, 0] / np.maximum(self.ep_steps, 1)
-        failed = self.task.failed(self._every, term, mean_err)
+        failed = self.task.failed(self._every, term, self.mean_error_so_far())
         return self.task.success(self._every, failed, term, self)
 
     def episode_metrics(self, b: int) -> dict[str, Any]:

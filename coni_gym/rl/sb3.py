@@ -182,10 +182,11 @@ class SB3VecEnv(VecEnv):
         priv = privileged_state(r.rel, r.ref, r.target_state[:, 13:16], r.target_state[:, 16:19],
                                 r.drone[:, 10:13], r.drone[:, 13],
                                 r.steps / r.max_episode_steps, self._progress(), self.g)
-        return self._with_mean_error(priv, r.ep_sums[:, 0] / np.maximum(r.ep_steps, 1))
+        return self._with_mean_error(priv, r.mean_error_so_far()) if self.critic_mean_error \
+            else priv
 
     def _with_mean_error(self, priv: np.ndarray, mean_err: np.ndarray) -> np.ndarray:
-        """``priv`` and, with ``critic_mean_error``, the running mean e_i over the threshold."""
+        """``priv`` and, with ``critic_mean_error``, the mean e_i so far over the threshold."""
         if not self.critic_mean_error:
             return priv
         col = np.clip(np.asarray(mean_err, np.float64) / FAILURE_THRESHOLD, 0.0, 10.0)
