@@ -124,6 +124,8 @@ def test_yaml_text_parses_or_fails_in_one_line(text):
         "every_steps": numbers, "episodes": numbers, "seed": numbers,
         "max_episode_steps": numbers,
         "configs": st.lists(st.lists(numbers, min_size=3, max_size=3), max_size=2)})),
+    "start_noise": st.one_of(values, st.dictionaries(st.sampled_from(
+        ["fraction", "vel", "tilt", "rate", "junk"]), numbers, max_size=3)),
     "env": values}))
 def test_training_configs_are_accepted_or_rejected_cleanly(data):
     pytest.importorskip("stable_baselines3")
@@ -135,6 +137,7 @@ def test_training_configs_are_accepted_or_rejected_cleanly(data):
         assert "\n" not in str(err)
         return
     assert cfg.timesteps >= 1 and cfg.num_envs >= 1 and 0 < cfg.action_scale <= 2
+    assert all(math.isfinite(v) for v in cfg.start_noise.values())
     for k, v in cfg.algo_kwargs.items():
         if isinstance(v, float):
             assert math.isfinite(v), k

@@ -1,6 +1,8 @@
 """Stable-Baselines3: the adapter over the batched env, checkers, training, save/load, configs."""
 
+import dataclasses
 import json
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -20,6 +22,8 @@ from coni_gym.envs import HoverPointEnv, LandingEnv  # noqa: E402
 from coni_gym.evaluation import make_env, run_episode  # noqa: E402
 from coni_gym.rl.sb3 import SB3VecEnv  # noqa: E402
 from coni_gym.rl.train import load_train_config, train  # noqa: E402
+
+ROOT = Path(__file__).resolve().parents[1]
 
 
 def test_sb3_check_env_on_the_single_env():
@@ -161,7 +165,10 @@ def test_shipped_checkpoints_have_config_curve_and_metadata():
         assert (d / "curve.json").exists(), name
         if meta["obs"] == "adapter":
             cfg = load_train_config(d / "config.yaml")
-            assert cfg.task == meta["task"] and cfg.algo == meta["algo"] and cfg.seed == 0
+            assert cfg.task == meta["task"] and cfg.algo == meta["algo"], name
+            # the shipped config is the checkpoint's own run, key for key (its seed included)
+            shipped = load_train_config(ROOT / "configs" / "rl" / f"{cfg.algo}_{cfg.task}.yaml")
+            assert dataclasses.asdict(shipped) == dataclasses.asdict(cfg), name
 
 
 def test_v2_features_match_between_training_and_the_agent():
@@ -255,6 +262,44 @@ def test_critic_reads_the_running_mean_error():
         load_train_config(None, critic_mean_error=True)
     with pytest.raises(ValueError, match="critic_mean_error.*must be bool"):
         load_train_config(None, privileged=True, critic_mean_error="yes")
+
+
+def test_exploring_starts_perturb_training_starts_only():
+    """``start_noise``: the chosen fraction of training episodes starts with the drone's velocity,
+    tilt and rates perturbed (the relative truth follows the perturbed state); fraction 0 starts
+    exactly as the task says, as the env itself always does."""
+    from coni_gym.dynamics import quat_to_rot
+
+    def starts(start_noise):
+        venv = SB3VecEnv(HoverPointEnv, 40, seed=5, start_noise=start_noise, max_episode_steps=5)
+        venv.reset()
+        return venv, venv.runner.world.drone.copy(), venv.runner.rel.copy()
+
+    _, drone0, rel0 = starts(None)
+    assert np.all(drone0[:, 3:6] == 0.0)  # the task's start: at rest in W
+    _, drone_f0, _ = starts({"fraction": 0.0, "vel": 2.0})
+    np.testing.assert_array_equal(drone_f0, drone0)
+    venv, drone, rel = starts({"fraction": 0.5, "vel": 2.0, "tilt": 0.4, "rate": 1.0})
+    moved = np.linalg.norm(drone[:, 3:6], axis=1) > 0
+    assert 8 <= moved.sum() <= 32  # about half of the 40 episodes
+    np.testing.assert_array_equal(drone[~moved], drone0[~moved])
+    np.testing.assert_array_equal(drone[:, 0:3], drone0[:, 0:3])  # the same start point
+    tilt = np.degrees(np.arccos(np.clip(quat_to_rot(drone[moved, 6:10])[:, 2, 2], -1, 1)))
+    assert tilt.max() > 5.0 and np.all(np.abs(np.linalg.norm(drone[:, 6:10], axis=1) - 1) < 1e-12)
+    assert np.all(np.abs(drone[moved, 10:13]).max(axis=1) > 0)
+    # the relative state (what the policy and the critic see) is that of the perturbed drone
+    assert np.all(np.linalg.norm(rel[moved, 3:6] - rel0[moved, 3:6], axis=1) > 1e-3)
+    # episodes that start later (autoreset) are perturbed too
+    for _ in range(5):
+        venv.step_async(np.zeros((40, 4), np.float32))
+        _, _, done, _ = venv.step_wait()
+    assert done.all()  # every env has just started its second episode, at rest or perturbed
+    moved2 = np.linalg.norm(venv.runner.world.drone[:, 3:6], axis=1) > 0
+    assert 8 <= moved2.sum() <= 32 and (moved2 != moved).any()
+    with pytest.raises(ValueError, match="start_noise: unknown key.*valid: fraction, vel"):
+        SB3VecEnv(HoverPointEnv, 2, start_noise={"velocity": 1.0})
+    with pytest.raises(ValueError, match=r"start_noise.tilt must be a number in \[0, 1\]"):
+        load_train_config(None, start_noise={"tilt": 3.0})
 
 
 def test_asymmetric_actor_ignores_the_privileged_part(tmp_path):

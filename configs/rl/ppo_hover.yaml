@@ -18,6 +18,9 @@
 #   this config with a 128x128 critic and two update threads (7.6M steps): 0.066 m, success 1.0;
 #     and with critic_mean_error too (10.2M steps; its best in-run point 0.30 m, success 0.8):
 #     not better, not evaluated further.
+#   this config and exploring starts (start_noise {fraction 0.5, vel 1.5, tilt 0.3, rate 0.5}),
+#     15 min beside another run on a slow day (3.0M steps): its best in-run point 0.33 m,
+#     success 0.8; not evaluated further.
 algo: ppo
 task: hover
 timesteps: 20000000

@@ -16,6 +16,9 @@
 # --suite validation --split landing-val --json):
 #   this config's shipped checkpoint (8.0M steps):                   success 0.625, e_true 0.404 m;
 #   the same without critic_mean_error, 15 min (9.2M steps):          success 0.5625, e_true 0.824 m;
+#   and exploring starts (start_noise {fraction 0.5, vel 1.0, tilt 0.2, rate 0.3}), 15 min on a
+#     slower day (5.9M steps at 6.5k steps/s): success 0.625, e_true 0.424 m (its failures: four
+#     collisions with the target at omega >= 1, one not landed in time);
 #   the config before (256x256 critic, one thread, 5.0M steps):       success 0.50, e_true 0.456 m;
 #   features v2i (v2 and the hover policy's error integral), 15 min:  success 0.31, e_true 0.399 m
 #     (tracks the plan closer, but lands harder: touchdown tilt 11.6 deg, lateral 0.34 m/s);

@@ -26,6 +26,12 @@ What it adds to the env for training (all optional, all off by default):
   (``info["touchdown"]``, the landing gear's contact switch) its motors idle whatever the policy
   says, as the evaluated agent (:class:`agents.sb3_policy.SB3Policy`) and the MPCs do; the
   policy trains in the closed loop it is scored in.
+* ``start_noise`` (exploring starts): a ``fraction`` of the episodes start with the drone's
+  world velocity, attitude and body rates perturbed (``vel``: std of each horizontal velocity
+  component, m/s, a third of it vertically; ``tilt``: std of a tilt about a random horizontal
+  axis, rad; ``rate``: std of each body rate, rad/s), so the policy also learns to recover from
+  errors larger than the tasks' own starts (RLtools' "Learning to Fly in Seconds" starts from
+  random states for the same reason). The episodes it is scored on start as the task says.
 * a curriculum: :meth:`SB3VecEnv.set_curriculum` narrows the randomised ``v``, ``omega`` and
   ``r`` ranges to a fraction of their width (``low + level * (high - low)``).
 """
@@ -45,11 +51,38 @@ from agents.sb3_features import (
     policy_to_env_action,
     task_lookahead,
 )
+from coni_gym.dynamics import quat_mul
 from coni_gym.envs.vector import ConiVectorEnv
-from coni_gym.spec import FAILURE_THRESHOLD, IDLE_ACTION
+from coni_gym.spec import DRONE_QUAT, DRONE_RATE, DRONE_VEL, FAILURE_THRESHOLD, IDLE_ACTION
 
 #: entries of :func:`privileged_state`
 N_PRIVILEGED = 21
+#: ``start_noise`` keys and their accepted ranges (fraction of episodes; m/s; rad; rad/s)
+START_NOISE_RANGES = {"fraction": (0.0, 1.0), "vel": (0.0, 10.0), "tilt": (0.0, 1.0),
+                      "rate": (0.0, 10.0)}
+#: the exploring starts' own random stream (the episodes' draws stay those of their seeds)
+START_NOISE_STREAM = 0x5747
+
+
+def check_start_noise(start_noise: dict[str, float] | None) -> dict[str, float]:
+    """``start_noise`` with every key present (``fraction`` 1 and the stds 0 where not
+    given), each checked against :data:`START_NOISE_RANGES`; ``{}`` when off."""
+    if not start_noise:
+        return {}
+    if not isinstance(start_noise, dict):
+        raise ValueError(f"start_noise must be a mapping of {', '.join(START_NOISE_RANGES)}, "
+                         f"got {start_noise!r}")
+    bad = sorted(set(start_noise) - set(START_NOISE_RANGES))
+    if bad:
+        raise ValueError(f"start_noise: unknown key(s) {bad}; valid: "
+                         f"{', '.join(START_NOISE_RANGES)}")
+    out = {}
+    for k, (lo, hi) in START_NOISE_RANGES.items():
+        x = start_noise.get(k, 1.0 if k == "fraction" else 0.0)
+        if isinstance(x, bool) or not isinstance(x, int | float) or not lo <= x <= hi:
+            raise ValueError(f"start_noise.{k} must be a number in [{lo:g}, {hi:g}], got {x!r}")
+        out[k] = float(x)
+    return out
 
 
 def privileged_state(rel: np.ndarray, ref: np.ndarray, target_omega: np.ndarray,
@@ -100,7 +133,7 @@ class SB3VecEnv(VecEnv):
                  features: str = "v1", privileged: bool = False,
                  shaping: dict[str, float] | None = None, plan_cache_step: float = 0.05,
                  idle_on_touchdown: bool = True, critic_mean_error: bool = False,
-                 **env_kwargs: Any) -> None:
+                 start_noise: dict[str, float] | None = None, **env_kwargs: Any) -> None:
         if features not in FEATURE_SETS:
             raise ValueError(f"features must be one of {sorted(FEATURE_SETS)}, got {features!r}")
         shaping = dict(shaping or {})
@@ -109,9 +142,13 @@ class SB3VecEnv(VecEnv):
         bad = sorted(set(shaping) - set(valid))
         if bad:
             raise ValueError(f"shaping: unknown key(s) {bad}; valid: {', '.join(valid)}")
+        self.start_noise = check_start_noise(start_noise)
         self.venv = ConiVectorEnv(env_cls, num_envs=num_envs,
                                   autoreset_mode=AutoresetMode.SAME_STEP, **env_kwargs)
         self.runner = self.venv.core
+        if self.start_noise:
+            self._start_rng = np.random.default_rng([seed, START_NOISE_STREAM])
+            self.runner.world.start_perturbation = self._perturb_starts
         self.task = self.venv.task
         self.action_scale = action_scale
         self.hover_action = self.runner.hover_action.copy()
@@ -143,6 +180,22 @@ class SB3VecEnv(VecEnv):
         if plan_cache_step and getattr(self.task, "r_range", None) is not None and \
                 hasattr(self.task, "_plan"):
             self.task._plan = _cached_plans(self.task._plan, plan_cache_step)
+
+    def _perturb_starts(self, drone: np.ndarray, envs: np.ndarray) -> None:
+        """Exploring starts: perturb a ``fraction`` of the starting drones ``drone[envs]``."""
+        sn, rng = self.start_noise, self._start_rng
+        rows = envs[rng.random(envs.size) < sn["fraction"]]
+        n = rows.size
+        if n == 0:
+            return
+        drone[rows, DRONE_VEL:DRONE_VEL + 3] += rng.normal(0.0, 1.0, (n, 3)) * \
+            (sn["vel"] * np.array([1.0, 1.0, 1.0 / 3.0]))
+        angle = rng.normal(0.0, sn["tilt"], n)
+        axis = rng.uniform(0.0, 2 * np.pi, n)
+        tilt = np.stack([np.cos(angle / 2), np.sin(angle / 2) * np.cos(axis),
+                         np.sin(angle / 2) * np.sin(axis), np.zeros(n)], axis=1)
+        drone[rows, DRONE_QUAT:DRONE_QUAT + 4] = quat_mul(tilt, drone[rows, DRONE_QUAT:DRONE_QUAT + 4])
+        drone[rows, DRONE_RATE:DRONE_RATE + 3] += rng.normal(0.0, sn["rate"], (n, 3))
 
     # -- curriculum --------------------------------------------------------------------------
     def set_curriculum(self, level: float, keys: tuple[str, ...] = ("v", "omega", "r")) -> None:

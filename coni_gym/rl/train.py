@@ -132,6 +132,10 @@ class TrainConfig:
     resume: str | None = None
     #: landing: the motors idle once the skids touch down (coni_gym.rl.sb3), as in evaluation
     idle_on_touchdown: bool = True
+    #: exploring starts (coni_gym.rl.sb3): ``fraction`` of the training episodes start with the
+    #: drone's velocity (``vel``, m/s), tilt (``tilt``, rad) and body rates (``rate``, rad/s)
+    #: perturbed; {}: off. Evaluation episodes start as the task says.
+    start_noise: dict[str, float] = field(default_factory=dict)
 
     def validate(self) -> None:
         if self.algo not in ALGOS:
@@ -154,6 +158,12 @@ class TrainConfig:
                              f"{self.features!r}")
         if self.critic_mean_error and not self.privileged:
             raise ConfigError("critic_mean_error needs privileged: true (it is a critic input)")
+        from coni_gym.rl.sb3 import check_start_noise
+
+        try:
+            check_start_noise(self.start_noise)
+        except ValueError as err:
+            raise ConfigError(str(err)) from None
         if self.privileged and self.algo != "ppo":
             raise ConfigError("privileged (an asymmetric actor-critic) needs algo: ppo")
         bad_keys = sorted(set(self.curriculum.keys) - {"v", "omega", "r"})
@@ -289,7 +299,8 @@ def train(cfg: TrainConfig, out: str | Path, progress: bool = True) -> dict[str,
                      seed=cfg.seed, features=cfg.features, privileged=cfg.privileged,
                      shaping={**cfg.shaping, "gamma": cfg.algo_kwargs.get("gamma", 0.99)},
                      idle_on_touchdown=cfg.idle_on_touchdown,
-                     critic_mean_error=cfg.critic_mean_error, **_vec_env_kwargs(cfg))
+                     critic_mean_error=cfg.critic_mean_error, start_noise=cfg.start_noise,
+                     **_vec_env_kwargs(cfg))
     algo_kwargs = dict(cfg.algo_kwargs)
     if cfg.lr_schedule == "linear":  # SB3 passes the remaining progress, 1 -> 0
         lr0 = float(algo_kwargs.get("learning_rate", 3e-4))

@@ -14,6 +14,7 @@ the exact target IMU derived from both.
 from __future__ import annotations
 
 import math
+from collections.abc import Callable
 from typing import Any
 
 import numpy as np
@@ -160,6 +161,10 @@ class World:
         self._nominal = draw_dynamics(sim_profile, False, np.random.default_rng(0))
         self.nominal_latency = self._nominal[1].copy()  # control steps: estimate, IMU
         self._gusty = sim_profile.gust_sigma > 0
+        #: None, or ``f(drone, envs)``: changes the starting drone states ``drone[envs]`` in
+        #: place after they are placed (training's exploring starts, coni_gym.rl.sb3); every
+        #: relative quantity is computed from the changed state
+        self.start_perturbation: Callable[[np.ndarray, np.ndarray], None] | None = None
         # serial kernels, or their parallel builds for large batches (same results)
         self._integrate = integrate_drones.pick(B)
         self._step_targets = step_targets.pick(B)
@@ -209,6 +214,8 @@ class World:
         start = np.zeros((self.num_envs, 3))
         start[envs] = start_rel_pos
         place_drones(self.target_state, start, self.drone_params, self.g, self.drone, mask)
+        if self.start_perturbation is not None:
+            self.start_perturbation(self.drone, envs)
         if envs.size == self.num_envs:
             self._truth(self.drone, self.target_state, self.g, self.rel, self.imu_exact)
         else:  # the few envs that start (the same kernel, on their rows only)

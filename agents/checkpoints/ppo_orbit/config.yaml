@@ -1,7 +1,7 @@
 algo: ppo
 task: orbit
 timesteps: 20000000
-seed: 0
+seed: 1
 num_envs: 64
 env:
   target:
@@ -21,7 +21,7 @@ env:
     - 2.0
     omega:
     - 0.0
-    - 1.0
+    - 1.2
 action_scale: 1.0
 algo_kwargs:
   n_steps: 64
@@ -60,14 +60,20 @@ eval:
     - 2.0
     - 1.0
     - s-shape
+  - - 2.0
+    - 0.2
+    - 1.0
+    - circle
   episodes: 1
   seed: 10000
   max_episode_steps: null
 torch_threads: 1
+update_threads: null
 lr_schedule: linear
 max_wall_minutes: 15.0
 features: v2
 privileged: true
+critic_mean_error: false
 shaping:
   progress: 10.0
   precision: 1.0
@@ -80,3 +86,8 @@ curriculum:
   - omega
 resume: null
 idle_on_touchdown: true
+start_noise:
+  fraction: 0.5
+  vel: 1.5
+  tilt: 0.3
+  rate: 0.5
