@@ -14,7 +14,10 @@
 # here (9.8k against 5.5k steps/s), so the 15 minutes reach 8.9M steps instead of 5.0M.
 # On the validation suite's landing-val split (coni-gym benchmark --agent runs/RUN/best_model.zip
 # --suite validation --split landing-val --json):
-#   this config's shipped checkpoint (8.0M steps):                   success 0.625, e_true 0.404 m;
+#   this config's shipped checkpoint (seed 1; 5.7M steps at 6.4k steps/s on a slower day, the
+#     best at 4.0M): success 0.8125, e_true 0.329 m, touchdown 0.08 m/s, 3.1 deg;
+#   the same with seed 0 (8.9M steps at 9.8k steps/s, the best at 8.0M; shipped before):
+#     success 0.625, e_true 0.404 m;
 #   the same without critic_mean_error, 15 min (9.2M steps):          success 0.5625, e_true 0.824 m;
 #   and exploring starts (start_noise {fraction 0.5, vel 1.0, tilt 0.2, rate 0.3}), 15 min on a
 #     slower day (5.9M steps at 6.5k steps/s): success 0.625, e_true 0.424 m (its failures: four
@@ -28,7 +31,7 @@ algo: ppo
 task: landing
 timesteps: 20000000
 max_wall_minutes: 15.0
-seed: 0
+seed: 1
 num_envs: 64
 env:
   target: [circle, s-shape, random, deck]

@@ -1,7 +1,7 @@
 algo: ppo
 task: landing
 timesteps: 20000000
-seed: 0
+seed: 1
 num_envs: 64
 env:
   target:
@@ -87,3 +87,4 @@ curriculum:
   - omega
 resume: null
 idle_on_touchdown: true
+start_noise: {}
