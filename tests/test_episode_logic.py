@@ -116,3 +116,27 @@ def test_vector_env_task_metrics_and_info_keys():
     em = v_info["episode_metrics"]
     assert list(em["rings_passed"]) == [0, 0, 0] and list(em["steps"]) == [5, 5, 5]
     assert not em["success"].any()
+
+
+@pytest.mark.parametrize("task", TASKS)
+def test_batched_episode_metrics_are_the_per_env_ones(task):
+    """The vector env reports its ended episodes' metrics from one batched call: the same
+    values, key for key, as the per-env (single-env) form of the same definition."""
+    vec = gym.make_vec(coni_gym.ENV_IDS[task], num_envs=6, vectorization_mode="vector_entry_point",
+                       noise="paper", max_episode_steps=60)
+    vec.reset(seed=5)
+    runner = vec.unwrapped.runner
+    rng = np.random.default_rng(0)
+    for _ in range(30):  # random actions: some episodes crash, none is truncated yet
+        vec.step(rng.uniform(-1, 1, (6, 4)))
+    rows = np.arange(6)
+    batch = runner.episode_metrics_rows(rows)
+    for b in rows:
+        one = runner.episode_metrics(int(b))
+        assert list(one) == list(batch), "the same keys in the same order"
+        for key, val in one.items():
+            got = batch[key][b]
+            if val is None:
+                assert np.isnan(got), key
+            else:
+                assert got == val and type(val)(got) == val, key

@@ -329,13 +329,29 @@ class EpisodeRunner:
     def episode_metrics(self, b: int) -> dict[str, Any]:
         """The metrics of env ``b``'s episode as they stand now (JSON-ready Python values;
         final at the episode's end): the paper's and the task's own (NaN ones as None)."""
-        steps = self.ep_steps.item(b)
-        n = max(steps, 1)
-        s_est, s_true, s_effort, ret = self.ep_sums[b].tolist()
-        code = int(self.metrics.item(b, M_TERM))
-        # the task's hooks take an env index and numpy scalars as well as arrays
-        term = _TERM_CODES[code]
-        failed = self.task.failed(b, term, np.float64(s_est / n))
+        # (Python scalars: the single env reports these every step, so no small arrays)
+        out = self._episode_metrics(b, self.ep_steps.item(b), *self.ep_sums[b].tolist(),
+                                    _TERM_CODES[int(self.metrics.item(b, M_TERM))])
+        for k, v in out.items():  # numpy scalars (the flags, the task's own) to Python values
+            if isinstance(v, np.generic | np.ndarray):
+                x = v.item()
+                out[k] = None if isinstance(x, float) and math.isnan(x) else x
+        return out
+
+    def episode_metrics_rows(self, rows: np.ndarray) -> dict[str, np.ndarray]:
+        """:meth:`episode_metrics` of the envs ``rows`` (an index array) at once: one array
+        per metric (NaN where the single env reports None)."""
+        rows = np.asarray(rows, dtype=np.int64)
+        return self._episode_metrics(rows, self.ep_steps[rows], *self.ep_sums[rows].T,
+                                     self.metrics[rows, M_TERM].astype(np.int64))
+
+    def _episode_metrics(self, b: Any, steps: Any, s_est: Any, s_true: Any, s_effort: Any,
+                         ret: Any, term: Any) -> dict[str, Any]:
+        """The one definition of the episode metrics: ``b`` an env index with scalars (the
+        step count, the four episode sums, the termination code as a numpy integer), or an
+        index array with arrays of the same length."""
+        n = steps + (steps == 0)  # (max(steps, 1) for a number and an array alike)
+        failed = self.task.failed(b, term, s_est / n)
         out: dict[str, Any] = {
             "steps": steps,
             "duration_s": steps * self.dt,
@@ -343,15 +359,13 @@ class EpisodeRunner:
             "mean_tracking_error_true": s_true / n,
             "control_effort": s_effort / n,
             "return": ret,
-            "terminated": code != TERM_NONE,
-            "termination_reason": TERM_REASONS[code],
-            "failed": bool(failed),
-            "success": bool(self.task.success(b, failed, term, self)),
+            "terminated": term != TERM_NONE,
+            "termination_reason": _REASONS[term],
+            "failed": failed,
+            "success": self.task.success(b, failed, term, self),
         }
         if self._task_metrics:
-            for k, v in self.task.episode_metrics(b, self).items():
-                x = v.item()
-                out[k] = None if isinstance(x, float) and math.isnan(x) else x
+            out.update(self.task.episode_metrics(b, self))
         return out
 
     # -- info ------------------------------------------------------------------------------------

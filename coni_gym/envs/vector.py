@@ -234,21 +234,19 @@ class ConiVectorEnv(gym.vector.VectorEnv):
             info[k], info[_mask_key(k)] = v, every
         info["is_success"], info["_is_success"] = runner.success_so_far(), every
         if ended is not None and ended.size:
-            # episodes end rarely (one in ~1500 steps per env): built row by row, by the same
-            # definition as the single env's
-            rows = [runner.episode_metrics(int(b)) for b in ended]
+            # the ended rows' metrics at once, by the single env's definition; each spread
+            # over all envs (blank where no episode ended)
             full: dict[str, np.ndarray] = {}
-            for k in rows[0]:
-                vals = [r[k] for r in rows]
-                if isinstance(vals[0], str):
+            for k, vals in runner.episode_metrics_rows(ended).items():
+                kind = vals.dtype.kind
+                if kind == "O":
                     arr = np.full(self.num_envs, "", dtype=object)
-                elif isinstance(vals[0], bool | np.bool_):
+                elif kind == "b":
                     arr = np.zeros(self.num_envs, dtype=np.bool_)
-                elif isinstance(vals[0], int) and not any(isinstance(v, float) for v in vals):
+                elif kind in "iu":
                     arr = np.zeros(self.num_envs, dtype=np.int64)
                 else:
                     arr = np.full(self.num_envs, np.nan)
-                    vals = [np.nan if v is None else v for v in vals]
                 arr[ended] = vals
                 full[k] = arr
             mask = np.zeros(self.num_envs, np.bool_)
