@@ -424,3 +424,19 @@ def test_training_env_idles_on_touchdown(idle):
         if done.all():
             break
     assert reasons == ({"landed"} if idle else reasons - {"landed"}) and reasons
+
+
+def test_training_aids_train_but_the_evaluation_runs_the_tasks_rule(tmp_path):
+    """``env.rim_contact: penalty`` reaches the training env (a rim contact does not end its
+    episodes) while the in-run evaluation builds the task as it is scored (a contact ends it)."""
+    from coni_gym.rl.train import _env_cls, _vec_env_kwargs, evaluation_env_kwargs
+
+    path = tmp_path / "rings.yaml"
+    path.write_text("algo: ppo\ntask: rings\nnum_envs: 2\n"
+                    "env: {noise: none, rim_contact: penalty, reward_weights: {alive: 0.2}}\n")
+    cfg = load_train_config(path)
+    venv = SB3VecEnv(_env_cls(cfg.task), cfg.num_envs, seed=0, **_vec_env_kwargs(cfg))
+    assert not venv.venv.runner.task.rim_contact_ends
+    kw = evaluation_env_kwargs(cfg)
+    assert "rim_contact" not in kw and kw["reward_weights"] == {"alive": 0.2}
+    assert make_env("rings", **kw).unwrapped.runner.task.rim_contact_ends

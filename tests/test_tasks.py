@@ -95,23 +95,61 @@ def test_ring_events_pass_in_order_and_rim_contact():
     c, n = centres[None], normals[None]
     prev = np.full((1, 4), -0.5)
     nxt, passed = np.zeros(1, np.int64), np.zeros(1, np.int64)
-    hit = np.zeros(1, np.bool_)
+    hit, touching = np.zeros(1, np.bool_), np.zeros(1, np.bool_)
     act = np.ones(1, np.bool_)
     rel = np.zeros((1, 10))
     # out of order: crossing ring 1 first does not count
     rel[0, 0:3] = centres[1] + 0.01 * normals[1]
-    ring_events(rel, c, n, prev, nxt, passed, hit, act)
+    ring_events(rel, c, n, prev, nxt, passed, hit, touching, act)
     assert passed[0] == 0 and not hit[0]
     for j in range(4):
         prev[0, j] = -0.5
         rel[0, 0:3] = centres[j] + 0.01 * normals[j]
-        ring_events(rel, c, n, prev, nxt, passed, hit, act)
+        ring_events(rel, c, n, prev, nxt, passed, hit, touching, act)
     assert passed[0] == 4 and not hit[0]
     # through the rim
     side = np.cross(normals[0], [0, 0, 1.0])
     rel[0, 0:3] = centres[0] + RIM_RADIUS * side
-    ring_events(rel, c, n, prev, nxt, passed, hit, act)
-    assert hit[0]
+    ring_events(rel, c, n, prev, nxt, passed, hit, touching, act)
+    assert hit[0] and touching[0]
+    # away from every rim again: no longer touching, but the contact is remembered
+    rel[0, 0:3] = centres[0] + 2.0 * side
+    ring_events(rel, c, n, prev, nxt, passed, hit, touching, act)
+    assert hit[0] and not touching[0]
+
+
+def test_rim_contact_penalty_mode_goes_on_and_cannot_succeed():
+    """``rim_contact="penalty"``: a rim contact costs the crash penalty once per contact and
+    the episode goes on (later rings still count); ``"crash"`` (the default) ends it; any
+    other value is refused, naming the parameter."""
+
+    def fly(mode):
+        env = gym.make("coni_gym/RingCrossing-v0", noise="none", rim_contact=mode)
+        env.reset(seed=0)
+        task = env.unwrapped.runner.task
+        centre, normal = task.centres[0, 0], task.normals[0, 0]
+        side = np.cross(normal, [0, 0, 1.0])
+        crash_terms, infos = [], []
+        for k in range(40):
+            # hold the drone on the first rim for 10 steps, then well away from it
+            pos = centre + (RIM_RADIUS if 5 <= k < 15 else 1.5) * side
+            runner = env.unwrapped.runner
+            runner.world.drone[0, 0:3] = runner.world.target_state[0, 0:3] + pos  # (N ~ W: at rest)
+            _, _, term, trunc, info = env.step(np.zeros(4))
+            crash_terms.append(info["reward_crash"])
+            infos.append(info)
+            if term or trunc:
+                break
+        return crash_terms, infos
+
+    crash_terms, infos = fly("crash")
+    assert infos[-1]["termination_reason"] == "ring" and len(infos) == 6
+    pen_terms, infos = fly("penalty")
+    assert len(infos) == 40 and infos[-1]["termination_reason"] == ""
+    assert sum(1 for x in pen_terms if x < 0) == 1  # one contact, one penalty
+    assert infos[-1]["ring_collision"] and not infos[-1]["is_success"]
+    with pytest.raises(ValueError, match="rim_contact"):
+        gym.make("coni_gym/RingCrossing-v0", rim_contact="ghost")
 
 
 def test_landing_plan_ends_on_the_pad_moving_down():

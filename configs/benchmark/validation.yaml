@@ -63,3 +63,22 @@ splits:
       - {task: landing, target: s-shape, r: 5.0, v: 2.0, omega: 0.5, sim_profile: ideal, noise: paper, seed: 10601}
       - {task: landing, target: circle, r: 3.7, v: 0.3, omega: 1.0, sim_profile: ideal, noise: paper, seed: 10700}
       - {task: landing, target: circle, r: 3.7, v: 0.3, omega: 1.0, sim_profile: ideal, noise: paper, seed: 10701}
+  rings-val:
+    description: "RingCrossing on slow circle and s-shape targets, eight (v, omega) configurations of the rings split's ranges (v in [0, 0.4], omega in [0.01, 0.51]), 2 seeds each; ideal profile, paper noise."
+    episodes:
+      - {task: rings, target: circle, r: null, v: 0.05, omega: 0.25, sim_profile: ideal, noise: paper, seed: 10000}
+      - {task: rings, target: circle, r: null, v: 0.05, omega: 0.25, sim_profile: ideal, noise: paper, seed: 10001}
+      - {task: rings, target: s-shape, r: null, v: 0.1, omega: 0.45, sim_profile: ideal, noise: paper, seed: 10100}
+      - {task: rings, target: s-shape, r: null, v: 0.1, omega: 0.45, sim_profile: ideal, noise: paper, seed: 10101}
+      - {task: rings, target: circle, r: null, v: 0.35, omega: 0.1, sim_profile: ideal, noise: paper, seed: 10200}
+      - {task: rings, target: circle, r: null, v: 0.35, omega: 0.1, sim_profile: ideal, noise: paper, seed: 10201}
+      - {task: rings, target: s-shape, r: null, v: 0.3, omega: 0.05, sim_profile: ideal, noise: paper, seed: 10300}
+      - {task: rings, target: s-shape, r: null, v: 0.3, omega: 0.05, sim_profile: ideal, noise: paper, seed: 10301}
+      - {task: rings, target: circle, r: null, v: 0.2, omega: 0.4, sim_profile: ideal, noise: paper, seed: 10400}
+      - {task: rings, target: circle, r: null, v: 0.2, omega: 0.4, sim_profile: ideal, noise: paper, seed: 10401}
+      - {task: rings, target: s-shape, r: null, v: 0.15, omega: 0.2, sim_profile: ideal, noise: paper, seed: 10500}
+      - {task: rings, target: s-shape, r: null, v: 0.15, omega: 0.2, sim_profile: ideal, noise: paper, seed: 10501}
+      - {task: rings, target: circle, r: null, v: 0.4, omega: 0.3, sim_profile: ideal, noise: paper, seed: 10600}
+      - {task: rings, target: circle, r: null, v: 0.4, omega: 0.3, sim_profile: ideal, noise: paper, seed: 10601}
+      - {task: rings, target: s-shape, r: null, v: 0.02, omega: 0.5, sim_profile: ideal, noise: paper, seed: 10700}
+      - {task: rings, target: s-shape, r: null, v: 0.02, omega: 0.5, sim_profile: ideal, noise: paper, seed: 10701}

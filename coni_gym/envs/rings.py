@@ -35,13 +35,18 @@ RingCrossingEnv.__doc__ = f"""Pass four rings fixed to the target, in order, alo
                   metrics=", ``rings_passed``, ``ring_collision``")}
 
     Arguments: ``ring_distance`` (1.0 m, at least 0.72; ``r`` sets it too), ``ring_height``
-    (0.8 m), ``max_vel`` (1.0 m/s) and ``max_acc`` (1.5 m/s^2) of the plan, ``pass_bonus`` (5).
+    (0.8 m), ``max_vel`` (1.0 m/s) and ``max_acc`` (1.5 m/s^2) of the plan, ``pass_bonus`` (5),
+    ``rim_contact`` (``"crash"``: touching a rim ends the episode; ``"penalty"``, a training
+    aid: each new contact costs the crash penalty and the episode goes on, so a policy that
+    still clips the first ring also learns the rest of the course; the episode cannot succeed
+    after a contact either way).
     ``randomize={{"r": [lo, hi]}}`` draws the ring distance per episode.
 {docs.COMMON_ARGS}
 
     Version history:
 
     * v0 (0.2): bounded non-negative reward, finite observation bounds, the episode length
-      follows the plan, ``randomize["r"]`` draws the ring distance.
+      follows the plan, ``randomize["r"]`` draws the ring distance, ``rim_contact`` (default
+      ``"crash"``, the behaviour before).
     * v0 (0.1): first release.
     """

@@ -245,18 +245,31 @@ def evaluation_episodes(cfg: TrainConfig) -> list[dict[str, Any]]:
     return rows
 
 
+#: env arguments that only ease training: the evaluation set runs the task's own rule instead
+#: (RingCrossing's ``rim_contact="penalty"``: a contact there ends the episode, as scored)
+TRAINING_AIDS = ("rim_contact",)
+
+
+def evaluation_env_kwargs(cfg: TrainConfig) -> dict[str, Any]:
+    """The env arguments of the in-run evaluation: the training env's, without its draws
+    (each evaluation episode sets its own target, v and omega) and its training aids."""
+    kw = {k: val for k, val in cfg.env.items()
+          if k not in ("randomize", "target_kwargs", "target", *TRAINING_AIDS)}
+    if cfg.eval.max_episode_steps:
+        kw["max_episode_steps"] = cfg.eval.max_episode_steps
+    return kw
+
+
 def evaluate_policy_metrics(model: Any, cfg: TrainConfig) -> dict[str, Any]:
-    """The paper's metrics of the deterministic policy on the fixed evaluation set."""
+    """The paper's metrics of the deterministic policy on the fixed evaluation set (the
+    task's own rules: the env's :data:`TRAINING_AIDS` are left out)."""
     from agents.sb3_policy import SB3Policy
     from coni_gym.evaluation import make_env, run_episode
 
     rows = []
     meta = checkpoint_metadata(cfg)
+    kw = evaluation_env_kwargs(cfg)
     for ep in evaluation_episodes(cfg):
-        kw = {k: val for k, val in cfg.env.items()
-              if k not in ("randomize", "target_kwargs", "target")}
-        if cfg.eval.max_episode_steps:
-            kw["max_episode_steps"] = cfg.eval.max_episode_steps
         env = make_env(cfg.task, r=ep["r"], target=ep["target"],
                        target_kwargs={"v": ep["v"], "omega": ep["omega"]}, **kw)
         agent = SB3Policy(model, action_scale=cfg.action_scale,

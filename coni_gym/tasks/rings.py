@@ -28,6 +28,10 @@ RING_NAMES = ("front", "left", "right", "back")  # in the order the plan passes 
 RIM_RADIUS = 0.5 * geo.RING_INNER_DIAMETER + geo.RING_TUBE_RADIUS  # radius of the tube's core
 #: m, the smallest ring distance that keeps the start 0.5 m from every rim
 MIN_RING_DISTANCE = 0.72
+#: what touching a rim does: ends the episode as a crash (the task), or costs the crash
+#: penalty once per contact and lets the episode go on (a training aid: the later rings of the
+#: course are reached before the first is flown cleanly); neither can succeed after a contact
+RIM_CONTACT_MODES = ("crash", "penalty")
 
 
 def ring_plan(d: float = 1.0, h: float = 0.8, max_vel: float = 1.0, max_acc: float = 1.5,
@@ -46,11 +50,14 @@ def ring_plan(d: float = 1.0, h: float = 0.8, max_vel: float = 1.0, max_acc: flo
 
 
 @njit(cache=True)
-def ring_events(rel, centres, normals, prev_side, next_ring, passed, collided, active):
-    """Update passes (in order) and rim contacts of every active env from its position."""
+def ring_events(rel, centres, normals, prev_side, next_ring, passed, collided, touching,
+                active):
+    """Update passes (in order) and rim contacts of every active env from its position:
+    ``touching`` whether it touches a rim now, ``collided`` whether it ever has."""
     for b in range(rel.shape[0]):
         if not active[b]:
             continue
+        touching[b] = False
         for j in range(centres.shape[1]):
             dx = rel[b, 0] - centres[b, j, 0]
             dy = rel[b, 1] - centres[b, j, 1]
@@ -61,6 +68,7 @@ def ring_events(rel, centres, normals, prev_side, next_ring, passed, collided, a
             to_core = math.sqrt(s * s + (rho - RIM_RADIUS) ** 2)
             if to_core < geo.RING_TUBE_RADIUS + geo.DRONE_RADIUS:
                 collided[b] = True
+                touching[b] = True
             if prev_side[b, j] < 0.0 <= s and rho < RIM_RADIUS and j == next_ring[b]:
                 passed[b] += 1
                 next_ring[b] += 1
@@ -71,13 +79,15 @@ def ring_events(rel, centres, normals, prev_side, next_ring, passed, collided, a
 class RingsConfig:
     """``ring_distance``: ring centres from the target's centre (m); ``ring_height`` (m above
     the N origin); ``max_vel`` (m/s), ``max_acc`` (m/s^2): the plan's limits; ``pass_bonus``:
-    reward per ring passed in order."""
+    reward per ring passed in order; ``rim_contact``: what touching a rim does
+    (:data:`RIM_CONTACT_MODES`: ``"crash"``, the task's rule, or ``"penalty"`` for training)."""
 
     ring_distance: float = 1.0
     ring_height: float = 0.8
     max_vel: float = 1.0
     max_acc: float = 1.5
     pass_bonus: float = 5.0
+    rim_contact: str = "crash"
 
     def validate(self) -> None:
         # the start, 0.8 m above the centre, must be 0.5 m from every rim
@@ -86,6 +96,9 @@ class RingsConfig:
         check_number("RingCrossing", "max_vel", self.max_vel, 0.05, 5.0)
         check_number("RingCrossing", "max_acc", self.max_acc, 0.05, 10.0)
         check_number("RingCrossing", "pass_bonus", self.pass_bonus, 0.0, 1e3)
+        if self.rim_contact not in RIM_CONTACT_MODES:
+            raise ValueError(f"RingCrossing: rim_contact must be one of {list(RIM_CONTACT_MODES)}, "
+                             f"got {self.rim_contact!r}")
 
 
 class RingTask(FixedPlanTask):
@@ -114,7 +127,9 @@ class RingTask(FixedPlanTask):
         self.next_ring = np.zeros(num_envs, dtype=np.int64)
         self.passed = np.zeros(num_envs, dtype=np.int64)
         self.collided = np.zeros(num_envs, dtype=np.bool_)
+        self.touching = np.zeros(num_envs, dtype=np.bool_)
         self.pass_bonus = cfg.pass_bonus
+        self.rim_contact_ends = cfg.rim_contact == "crash"
 
     def _plan(self, d: float) -> tuple[MinJerkTrajectory, np.ndarray, np.ndarray]:
         return ring_plan(d, self.config.ring_height, self.config.max_vel, self.config.max_acc)
@@ -135,6 +150,7 @@ class RingTask(FixedPlanTask):
         self.next_ring[envs] = 0
         self.passed[envs] = 0
         self.collided[envs] = False
+        self.touching[envs] = False
         p0 = self.reference_at(envs, np.zeros(len(envs)))[:, None, 0:3]
         self.prev_side[envs] = np.einsum("bjk,bjk->bj", p0 - self.centres[envs],
                                          self.normals[envs])
@@ -145,17 +161,22 @@ class RingTask(FixedPlanTask):
         return ~failed & (self.passed[envs] == len(RING_NAMES)) & ~self.collided[envs]
 
     def events(self, ctx: StepContext, active: np.ndarray) -> None:
-        """Rings passed in order earn ``pass_bonus``; touching a rim ends the episode (crash)."""
-        before = self.passed.copy()
+        """Rings passed in order earn ``pass_bonus``; touching a rim ends the episode (crash),
+        or with ``rim_contact="penalty"`` costs the crash penalty at each new contact."""
+        before, was_touching = self.passed.copy(), self.touching.copy()
         ring_events(ctx.rel, self.centres, self.normals, self.prev_side, self.next_ring,
-                    self.passed, self.collided, active)
+                    self.passed, self.collided, self.touching, active)
         gained = (self.passed - before) * active
-        hit = active & self.collided & (ctx.metrics[:, M_TERM] == TERM_NONE)
+        if self.rim_contact_ends:
+            hit = active & self.collided & (ctx.metrics[:, M_TERM] == TERM_NONE)
+        else:
+            hit = active & self.touching & ~was_touching
         if gained.any() or hit.any():
             m = ctx.metrics
             crash = ctx.reward_weights.crash
             m[:, M_R_TASK] += self.pass_bonus * gained
-            m[hit, M_TERM] = TERM_RING
+            if self.rim_contact_ends:
+                m[hit, M_TERM] = TERM_RING
             m[hit, M_R_CRASH] = -crash
             m[:, M_REWARD] += self.pass_bonus * gained - crash * hit
 
