@@ -11,14 +11,15 @@ env:
   noise: paper
   reward_weights:
     alive: 0.2
+  rim_contact: penalty
   randomize:
     v:
     - 0.0
-    - 0.3
+    - 0.4
     omega:
     - 0.0
-    - 0.3
-action_scale: 0.5
+    - 0.55
+action_scale: 1.0
 algo_kwargs:
   n_steps: 64
   batch_size: 2048
@@ -36,7 +37,7 @@ policy_kwargs:
     vf:
     - 256
     - 256
-  log_std_init: -1.0
+  log_std_init: -1.7
 eval:
   every_steps: 1000000
   configs:
@@ -60,18 +61,22 @@ eval:
   seed: 10000
   max_episode_steps: null
 torch_threads: 1
+update_threads: null
 lr_schedule: linear
-max_wall_minutes: 10.0
-features: v2
+max_wall_minutes: 15.0
+features: v2i
 privileged: true
+critic_mean_error: false
 shaping:
   progress: 10.0
   precision: 1.0
   precision_scale: 0.05
 curriculum:
-  start: 1.0
-  until: 0.0
+  start: 0.2
+  until: 0.4
   keys:
   - v
   - omega
-  - r
+resume: null
+idle_on_touchdown: true
+start_noise: {}
