@@ -30,6 +30,13 @@ memoryless policy leaves (a v1 hover policy held offsets larger than its step-to
 Feature set ``v2i`` (39 floats) is ``v2`` and then the integral of ``v1i`` (36:39): a moving
 reference ahead and memory of the offset, for landing.
 
+Feature set ``v2w`` (42 floats) is ``v2`` and the errors again on a wider scale, for the large
+errors that saturate features 0:6 (a landing that starts at rest in W on a target turning at
+omega sees a relative speed of omega r, 5-8 m/s at r = 4 m, omega >= 1.2 rad/s)::
+
+    36:39 (p - p_ref) / 5         position error (per 5 m), clipped to +-2
+    39:42 (v - v_ref) / 5         velocity error (per 5 m/s), clipped to +-2
+
 Actions: the policy's ``a in [-1, 1]^4`` is a change around hover,
 ``env_action = clip(hover_action + scale * a, -1, 1)`` (scale 0.5: thrust +-4.5 m/s^2,
 rates +-1.57 rad/s around hover), so an untrained policy starts near hover.
@@ -112,6 +119,17 @@ LOOKAHEAD_POS_S = (0.2, 0.5)
 LOOKAHEAD_VEL_S = 0.3
 N_FEATURES_V2 = N_FEATURES + 9
 N_FEATURES_V2I = N_FEATURES_V2 + 3
+#: feature set v2w's scale of the wide errors (m, m/s per feature unit); clipped to +-2 units
+WIDE_ERROR_UNIT = 5.0
+N_FEATURES_V2W = N_FEATURES_V2 + 6
+
+
+def wide_error_features(obs: np.ndarray) -> np.ndarray:
+    """Features 36:42 of v2w: the position and velocity errors per :data:`WIDE_ERROR_UNIT`."""
+    o = np.asarray(obs, dtype=np.float64)
+    e = np.concatenate([o[..., _S["rel_pos"]] - o[..., _S["ref_pos"]],
+                        o[..., _S["rel_vel"]] - o[..., _S["ref_vel"]]], axis=-1)
+    return np.clip(e / WIDE_ERROR_UNIT, -2, 2).astype(np.float32)
 
 
 def lookahead_features(ref_now: np.ndarray, ref_pos_ahead: list[np.ndarray],
@@ -136,13 +154,15 @@ def task_lookahead(task: Any, envs: np.ndarray, t: np.ndarray, ref_now: np.ndarr
 @dataclass(frozen=True)
 class FeatureSet:
     """A named set of policy features: its size and how an agent computes it for one step
-    (``lookahead``: the task's reference ahead, :func:`task_lookahead`; ``integral``: the
-    episode's error integral, :func:`error_integral_step`, last)."""
+    (``lookahead``: the task's reference ahead, :func:`task_lookahead`; ``wide``: the errors
+    on a wider scale, :func:`wide_error_features`; ``integral``: the episode's error integral,
+    :func:`error_integral_step`, last)."""
 
     name: str
     dim: int
     integral: bool = False
     lookahead: bool = False
+    wide: bool = False
 
     def assemble(self, obs: np.ndarray, g: float = 9.81, lookahead: np.ndarray | None = None,
                  integral: np.ndarray | None = None) -> np.ndarray:
@@ -154,6 +174,8 @@ class FeatureSet:
             if lookahead is None:
                 raise KeyError(f"feature set {self.name} needs the env's task and info['t']")
             parts.append(np.asarray(lookahead, dtype=np.float32))
+        if self.wide:
+            parts.append(wide_error_features(obs))
         if self.integral:
             if integral is None:
                 raise KeyError(f"feature set {self.name} needs the episode's error integral")
@@ -177,4 +199,5 @@ class FeatureSet:
 FEATURE_SETS = {"v1": FeatureSet("v1", N_FEATURES),
                 "v2": FeatureSet("v2", N_FEATURES_V2, lookahead=True),
                 "v1i": FeatureSet("v1i", N_FEATURES_V1I, integral=True),
-                "v2i": FeatureSet("v2i", N_FEATURES_V2I, integral=True, lookahead=True)}
+                "v2i": FeatureSet("v2i", N_FEATURES_V2I, integral=True, lookahead=True),
+                "v2w": FeatureSet("v2w", N_FEATURES_V2W, lookahead=True, wide=True)}

@@ -192,6 +192,31 @@ def test_v2_features_match_between_training_and_the_agent():
                                atol=1e-4)
 
 
+def test_v2w_features_see_the_errors_that_saturate_v2():
+    """v2w is v2 followed by the position and velocity errors per 5 m and 5 m/s: a landing start
+    at 7 m/s relative speed (omega r on a fast-turning deck) saturates v2's velocity error at
+    4 m/s, but not v2w's wide one."""
+    from agents.sb3_features import FEATURE_SETS, OBS_FIELDS
+
+    s = {k: slice(*v) for k, v in OBS_FIELDS.items()}
+    obs = np.zeros(26)
+    obs[s["rel_quat"]] = obs[s["ref_quat"]] = (1.0, 0.0, 0.0, 0.0)
+    obs[s["imu_acc"]] = (0.0, 0.0, 9.81)
+    la = np.zeros(9, np.float32)
+    fast, faster = obs.copy(), obs.copy()
+    fast[s["rel_vel"]] = (0.0, 4.5, 0.0)
+    faster[s["rel_vel"]] = (0.0, 7.0, 0.0)
+    faster[s["rel_pos"]] = (-3.0, 0.0, 0.0)
+    v2, v2w = FEATURE_SETS["v2"], FEATURE_SETS["v2w"]
+    a, b = v2.assemble(fast, lookahead=la), v2.assemble(faster, lookahead=la)
+    assert a[4] == b[4] == 2.0  # v2's velocity error: saturated at 4 m/s
+    w = v2w.assemble(faster, lookahead=la)
+    assert w.shape == (v2w.dim,) == (42,)
+    np.testing.assert_array_equal(w[:36], v2.assemble(faster, lookahead=la))
+    np.testing.assert_allclose(w[36:], [-0.6, 0, 0, 0, 1.4, 0], atol=1e-6)
+    assert v2w.assemble(fast, lookahead=la)[40] < w[40]
+
+
 @pytest.mark.parametrize("features", ["v1i", "v2i"])
 def test_v1i_error_integral_matches_between_training_and_the_agent(features):
     """The error integral the policy is trained on (batched, reset with each episode) is what

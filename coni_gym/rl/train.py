@@ -116,8 +116,8 @@ class TrainConfig:
     #: stop when this much wall time has passed (the best checkpoint is kept); None: no limit
     max_wall_minutes: float | None = num(None, gt=0)
     #: policy features (agents.sb3_features): "v1" (27, the observation), "v2" (36, with the
-    #: reference ahead), "v1i" (30, v1 and a leaky integral of the position error) or "v2i"
-    #: (39, v2 and that integral)
+    #: reference ahead), "v1i" (30, v1 and a leaky integral of the position error), "v2i"
+    #: (39, v2 and that integral) or "v2w" (42, v2 and the errors on a wider scale)
     features: str = "v1"
     #: PPO only: an asymmetric actor-critic, the critic also reads the privileged truth
     privileged: bool = False
