@@ -63,6 +63,30 @@ splits:
       - {task: landing, target: s-shape, r: 5.0, v: 2.0, omega: 0.5, sim_profile: ideal, noise: paper, seed: 10601}
       - {task: landing, target: circle, r: 3.7, v: 0.3, omega: 1.0, sim_profile: ideal, noise: paper, seed: 10700}
       - {task: landing, target: circle, r: 3.7, v: 0.3, omega: 1.0, sim_profile: ideal, noise: paper, seed: 10701}
+  landing-val-wide:
+    # drawn as v1's landing-heldout is (scripts/make_benchmark_suite.py), from its own generator:
+    # rng = numpy.random.default_rng(10800); per episode i: r = U(3, 5), v = U(0, 2),
+    # omega = U(0.01, 2.01), each rounded to 0.01; target (random, s-shape, deck)[i % 3]
+    description: "Landing on random, s-shape and deck targets (6 each), (r, v, omega) drawn over the training ranges (omega up to 2 rad/s, which landing-val's configurations do not reach); ideal profile, paper noise."
+    episodes:
+      - {task: landing, target: random, r: 4.57, v: 0.08, omega: 0.45, sim_profile: ideal, noise: paper, seed: 10800}
+      - {task: landing, target: s-shape, r: 3.63, v: 1.63, omega: 0.25, sim_profile: ideal, noise: paper, seed: 10801}
+      - {task: landing, target: deck, r: 3.91, v: 0.08, omega: 1.43, sim_profile: ideal, noise: paper, seed: 10802}
+      - {task: landing, target: random, r: 4.74, v: 1.07, omega: 0.37, sim_profile: ideal, noise: paper, seed: 10803}
+      - {task: landing, target: s-shape, r: 3.66, v: 1.51, omega: 1.32, sim_profile: ideal, noise: paper, seed: 10804}
+      - {task: landing, target: deck, r: 3.84, v: 0.78, omega: 1.83, sim_profile: ideal, noise: paper, seed: 10805}
+      - {task: landing, target: random, r: 4.65, v: 1.63, omega: 0.99, sim_profile: ideal, noise: paper, seed: 10806}
+      - {task: landing, target: s-shape, r: 3.74, v: 1.32, omega: 1.28, sim_profile: ideal, noise: paper, seed: 10807}
+      - {task: landing, target: deck, r: 4.01, v: 1.5, omega: 1.02, sim_profile: ideal, noise: paper, seed: 10808}
+      - {task: landing, target: random, r: 3.62, v: 1.52, omega: 2.0, sim_profile: ideal, noise: paper, seed: 10809}
+      - {task: landing, target: s-shape, r: 3.84, v: 0.46, omega: 0.73, sim_profile: ideal, noise: paper, seed: 10810}
+      - {task: landing, target: deck, r: 3.38, v: 1.96, omega: 1.12, sim_profile: ideal, noise: paper, seed: 10811}
+      - {task: landing, target: random, r: 3.52, v: 1.48, omega: 1.24, sim_profile: ideal, noise: paper, seed: 10812}
+      - {task: landing, target: s-shape, r: 3.86, v: 0.29, omega: 0.18, sim_profile: ideal, noise: paper, seed: 10813}
+      - {task: landing, target: deck, r: 4.88, v: 0.3, omega: 0.46, sim_profile: ideal, noise: paper, seed: 10814}
+      - {task: landing, target: random, r: 4.75, v: 1.01, omega: 1.15, sim_profile: ideal, noise: paper, seed: 10815}
+      - {task: landing, target: s-shape, r: 4.24, v: 1.61, omega: 1.96, sim_profile: ideal, noise: paper, seed: 10816}
+      - {task: landing, target: deck, r: 3.18, v: 0.94, omega: 1.03, sim_profile: ideal, noise: paper, seed: 10817}
   rings-val:
     description: "RingCrossing on slow circle and s-shape targets, eight (v, omega) configurations of the rings split's ranges (v in [0, 0.4], omega in [0.01, 0.51]), 2 seeds each; ideal profile, paper noise."
     episodes:

@@ -21,6 +21,10 @@
 #   this config and exploring starts (start_noise {fraction 0.5, vel 1.5, tilt 0.3, rate 0.5}),
 #     15 min beside another run on a slow day (3.0M steps): its best in-run point 0.33 m,
 #     success 0.8; not evaluated further.
+#   action_scale 1.15 (a = +1 reaches the full 20 m/s^2 of thrust; with 1 it stops at 18.8), 15 min
+#     on a slow day (3.7M steps): hover-val 0.221 m, success 0.875;
+#   and a 128x128 critic, two update threads and precision_scale 0.03 (6.6M steps): 0.301 m,
+#     success 0.875 (two fast random targets lost).
 algo: ppo
 task: hover
 timesteps: 20000000
