@@ -379,6 +379,60 @@ def test_shaping_curriculum_and_metadata(tmp_path):
         load_train_config(None, max_wall_minutes=0)
 
 
+def test_curriculum_pace_steps_ignores_the_clock():
+    """``pace: budget`` (the default) widens by the further of steps and wall time, so that a
+    wall-time budget sees the whole curriculum; ``pace: steps`` by the steps only."""
+    from coni_gym.rl.train import CurriculumConfig
+
+    budget = CurriculumConfig(start=0.2, until=0.4)
+    steps = CurriculumConfig(start=0.2, until=0.4, pace="steps")
+    # 10 % of the steps done, 60 % of a 15-minute budget spent: a slow or loaded machine
+    assert budget.progress(100, 1000, 540.0, 15.0) == 0.6
+    assert steps.progress(100, 1000, 540.0, 15.0) == 0.1
+    assert budget.progress(100, 1000, 540.0, None) == steps.progress(100, 1000, 1e9, 15.0)
+    assert steps.level(steps.progress(100, 1000, 1e9, 15.0)) == pytest.approx(0.4)
+    with pytest.raises(ValueError, match="curriculum.pace"):
+        load_train_config(None, curriculum={"until": 0.4, "pace": "wall"})
+
+
+def test_training_with_pace_steps_is_reproducible(tmp_path, monkeypatch):
+    """Same seed and config, same policy to the bit (and the same learning curve), whatever the
+    machine's speed: the curriculum's pace is the steps, not the clock. The second run's clock
+    jumps by 5 of its 10 budget minutes early on (a machine loaded for a while): under
+    ``pace: budget`` its curriculum would then be wide open at 10,000 steps."""
+    import time
+
+    import torch
+    from stable_baselines3 import PPO
+
+    kw = dict(algo="ppo", task="hover", timesteps=20_480, num_envs=8, seed=3,
+              max_wall_minutes=10.0,
+              env={"randomize": {"v": [0.0, 2.0], "omega": [0.0, 2.0]}},
+              curriculum={"start": 0.2, "until": 0.5, "keys": ["v", "omega"], "pace": "steps"},
+              algo_kwargs={"n_steps": 128, "batch_size": 512, "n_epochs": 1},
+              eval={"every_steps": 10_240, "configs": [[1.0, 1.0, 0.5]], "max_episode_steps": 30})
+    runs = [train(load_train_config(None, **kw), tmp_path / "a", progress=False)]
+    real, calls = time.perf_counter, [0]
+
+    def loaded_clock() -> float:
+        calls[0] += 1
+        return real() + (300.0 if calls[0] > 20 else 0.0)
+
+    monkeypatch.setattr(time, "perf_counter", loaded_clock)
+    runs.append(train(load_train_config(None, **kw), tmp_path / "b", progress=False))
+    monkeypatch.undo()
+    assert json.loads((tmp_path / "b" / "summary.json").read_text())["wall_time_s"] > 300
+    curves = [json.loads((tmp_path / name / "curve.json").read_text()) for name in ("a", "b")]
+    drop = lambda c: [{k: v for k, v in e.items() if "wall" not in k} for e in c]  # noqa: E731
+    assert drop(curves[0]) == drop(curves[1]) and len(curves[0]) >= 2
+    # widened at 10,000 steps (every 10k) by the steps' fraction, 10,000 / 20,480, alone
+    assert curves[0][0]["curriculum"] == pytest.approx(0.2 + 0.8 * (10_000 / 20_480) / 0.5)
+    pa, pb = (PPO.load(tmp_path / name / "model.zip", device="cpu").policy.state_dict()
+              for name in ("a", "b"))
+    assert all(torch.equal(pa[k], pb[k]) for k in pa)
+    assert runs[0]["timesteps"] == runs[1]["timesteps"]
+
+
 def test_landing_plans_are_cached_by_rounded_range():
     from coni_gym.envs import LandingEnv
 

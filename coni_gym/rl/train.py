@@ -79,15 +79,31 @@ ALGO_KWARG_RANGES = {
 }
 
 
+#: how a curriculum measures training's progress: ``"budget"``, the further of the steps done
+#: (of ``timesteps``) and the wall time spent (of ``max_wall_minutes``), so that it widens fully
+#: within a wall-time budget, on any machine; ``"steps"``, the steps done only, so that a run
+#: does not depend on the machine's speed or load (same seed and config, same policy)
+CURRICULUM_PACES = ("budget", "steps")
+
+
 @dataclass
 class CurriculumConfig:
     """Randomised ranges (``keys`` of ``env.randomize``) widen linearly from ``start`` of their
-    width to all of it at the fraction ``until`` of training (steps or wall time, whichever is
-    further); ``until: 0`` switches the curriculum off."""
+    width to all of it at the fraction ``until`` of training (``pace``: see
+    :data:`CURRICULUM_PACES`); ``until: 0`` switches the curriculum off."""
 
     start: float = 1.0
     until: float = 0.0
     keys: list[str] = field(default_factory=lambda: ["v", "omega", "r"])
+    pace: str = "budget"
+
+    def progress(self, steps: int, timesteps: int, elapsed_s: float,
+                 max_wall_minutes: float | None) -> float:
+        """Training's progress in [0, 1] as this curriculum measures it."""
+        done = steps / timesteps
+        if self.pace == "budget" and max_wall_minutes:
+            done = max(done, elapsed_s / (60 * max_wall_minutes))
+        return min(1.0, done)
 
     def level(self, progress: float) -> float:
         if self.until <= 0:
@@ -171,6 +187,9 @@ class TrainConfig:
             raise ConfigError(f"curriculum.keys: unknown {bad_keys}; valid: v, omega, r")
         if not 0.0 <= self.curriculum.start <= 1.0 or not 0.0 <= self.curriculum.until <= 1.0:
             raise ConfigError("curriculum.start and curriculum.until must lie in [0, 1]")
+        if self.curriculum.pace not in CURRICULUM_PACES:
+            raise ConfigError(f"curriculum.pace: unknown {self.curriculum.pace!r}; valid: "
+                              f"{', '.join(CURRICULUM_PACES)}")
         algo_cls = _algo_class(self.algo)
         valid = set(inspect.signature(algo_cls.__init__).parameters) - {
             "self", "policy", "env", "seed", "policy_kwargs", "tensorboard_log", "verbose"}
@@ -374,9 +393,7 @@ def train(cfg: TrainConfig, out: str | Path, progress: bool = True) -> dict[str,
                 self.next_eval += cfg.eval.every_steps
                 self._evaluate(n)
             elapsed = time.perf_counter() - t_start
-            progress = n / cfg.timesteps
-            if cfg.max_wall_minutes:
-                progress = max(progress, elapsed / (60 * cfg.max_wall_minutes))
+            progress = cfg.curriculum.progress(n, cfg.timesteps, elapsed, cfg.max_wall_minutes)
             if cfg.curriculum.until > 0 and not cfg.resume and n - self.last_curriculum >= 10_000:
                 self.last_curriculum = n
                 venv.set_curriculum(cfg.curriculum.level(progress), tuple(cfg.curriculum.keys))
