@@ -157,3 +157,29 @@ def test_cli_json_has_no_nan_or_numpy():
     assert json.loads(_dumps({"a": float("nan"), "b": np.float32(1.5), "c": np.arange(2),
                               "d": (np.int64(3), float("inf"))})) == {
         "a": None, "b": 1.5, "c": [0, 1], "d": [3, None]}
+
+
+def test_trace_episode_script_prints_the_episode_it_scores():
+    """scripts/trace_episode.py: a line every N steps and the last, then how the episode ended,
+    matching the metrics it returns; the tilt is the body z axis' angle from W's."""
+    import importlib.util
+    import io
+    import math
+    from pathlib import Path
+
+    path = Path(coni_gym.__file__).resolve().parent.parent / "scripts" / "trace_episode.py"
+    spec = importlib.util.spec_from_file_location("trace_episode", path)
+    mod = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(mod)
+    assert mod.tilt_deg(np.array([1.0, 0.0, 0.0, 0.0])) == 0.0
+    s = math.sqrt(0.5)
+    assert mod.tilt_deg(np.array([s, s, 0.0, 0.0])) == pytest.approx(90.0)
+    assert mod.tilt_deg(np.array([s, 0.0, 0.0, s])) == pytest.approx(0.0, abs=1e-6)  # yaw only
+    out = io.StringIO()
+    m = mod.trace("landing", "cascaded", "circle", 3.0, 0.5, 0.3, 7, 100, noise="none", out=out)
+    lines = out.getvalue().splitlines()
+    assert lines[0].split()[:3] == ["t", "z_W", "rel_pos"]
+    assert len(lines) == 1 + math.ceil(m["steps"] / 100) + (m["steps"] % 100 != 1) + 1
+    assert lines[-1].startswith(f"ended: {m['termination_reason']}, success {m['success']}")
+    with pytest.raises(SystemExit):
+        mod.main(["--every", "0"])
