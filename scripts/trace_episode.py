@@ -83,7 +83,12 @@ def main(argv: list[str] | None = None) -> int:
     a = p.parse_args(argv)
     if a.every < 1:
         p.error(f"--every must be a positive number of steps, got {a.every}")
-    trace(a.task, a.agent, a.target, a.r, a.v, a.omega, a.seed, a.every, a.noise, a.sim_profile)
+    try:
+        trace(a.task, a.agent, a.target, a.r, a.v, a.omega, a.seed, a.every, a.noise,
+              a.sim_profile)
+    except ValueError as err:  # a bad agent, target, noise or number: one line, no traceback
+        print(f"trace_episode: {err}", file=sys.stderr)
+        return 2
     return 0
 
 

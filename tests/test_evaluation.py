@@ -183,3 +183,4 @@ def test_trace_episode_script_prints_the_episode_it_scores():
     assert lines[-1].startswith(f"ended: {m['termination_reason']}, success {m['success']}")
     with pytest.raises(SystemExit):
         mod.main(["--every", "0"])
+    assert mod.main(["--agent", "nope"]) == 2
