@@ -32,7 +32,8 @@
 #   features v2w (the errors also on a wider scale), 15 min (6.5M):  success 0.625, e_true 0.419 m.
 # On landing-val-wide (18 episodes drawn over the whole training ranges, omega up to 2 rad/s):
 #   the shipped checkpoint 0.556 (its failures: 4 ground crashes at omega >= 1.43 in the first
-#   2-4.5 s, 3 target contacts off the pad at omega 1.1-1.3); action_scale 1.15: 0.50; v2w: 0.389;
+#   1.3-4.5 s, 3 contacts with the vehicle beside the pad at omega 1.1-1.3); action_scale 1.15:
+#   0.50; v2w: 0.389;
 #   seed 3: 0.278; the two exploring-starts runs: 0.389 and 0.222.
 algo: ppo
 task: landing
