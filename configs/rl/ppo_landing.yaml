@@ -29,11 +29,12 @@
 #     (soft touchdowns, 0.15 m/s, 3.1 deg, every one settled, but only 0.56 of episodes touch down).
 #   action_scale 1.15 (a = +1 then reaches the full 20 m/s^2 of thrust the MPCs may use; with 1 the
 #     policy's thrust stops at 18.8), 15 min (6.3M steps):             success 0.6875, e_true 0.306 m;
-#   features v2w (the errors also on a wider scale), 15 min (6.5M):  success 0.625, e_true 0.419 m.
+#   features v2w (the errors also on a wider scale), 15 min (6.5M):  success 0.625, e_true 0.419 m;
+#   action_scale 1.15 and omega drawn up to 2.4 rad/s, 15 min (7.5M): success 0.5625, e_true 0.351 m.
 # On landing-val-wide (18 episodes drawn over the whole training ranges, omega up to 2 rad/s):
 #   the shipped checkpoint 0.556 (its failures: 4 ground crashes at omega >= 1.43 in the first
 #   1.3-4.5 s, 3 contacts with the vehicle beside the pad at omega 1.1-1.3); action_scale 1.15:
-#   0.50; v2w: 0.389;
+#   0.50; v2w: 0.389; action_scale 1.15 with omega up to 2.4: 0.50;
 #   seed 3: 0.278; the two exploring-starts runs: 0.389 and 0.222.
 algo: ppo
 task: landing
