@@ -433,6 +433,24 @@ def test_training_with_pace_steps_is_reproducible(tmp_path, monkeypatch):
     assert runs[0]["timesteps"] == runs[1]["timesteps"]
 
 
+def test_a_run_that_never_widens_fully_says_why_it_has_no_best_checkpoint(tmp_path, capsys):
+    """Only checkpoints at the full ranges compete for best_model.zip: a ``pace: steps`` run
+    stopped before ``until`` of its steps has none, and says so."""
+    cfg = load_train_config(None, algo="ppo", task="hover", timesteps=1024, num_envs=4,
+                            env={"randomize": {"v": [0.0, 2.0]}},
+                            curriculum={"start": 0.2, "until": 1.0, "keys": ["v"],
+                                        "pace": "steps"},
+                            algo_kwargs={"n_steps": 128, "batch_size": 256, "n_epochs": 1},
+                            eval={"every_steps": 512, "configs": [[1.0, 1.0, 0.5]],
+                                  "max_episode_steps": 20})
+    summary = train(cfg, tmp_path / "run", progress=False)
+    assert (tmp_path / "run" / "model.zip").exists()
+    assert not (tmp_path / "run" / "best_model.zip").exists()
+    assert summary["final"]["curriculum"] == pytest.approx(0.2) and summary["best"] is None
+    assert json.loads((tmp_path / "run" / "summary.json").read_text())["best"] is None
+    assert "no best_model.zip" in capsys.readouterr().err
+
+
 def test_landing_plans_are_cached_by_rounded_range():
     from coni_gym.envs import LandingEnv
 

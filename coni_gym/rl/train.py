@@ -437,9 +437,16 @@ def train(cfg: TrainConfig, out: str | Path, progress: bool = True) -> dict[str,
     wall = time.perf_counter() - t_start
     model.save(out / "model.zip")
     monitor._evaluate(model.num_timesteps)  # the final policy on the same evaluation set
+    if not np.isfinite(best["error"]):
+        # (only checkpoints at the curriculum's full ranges compete for the best)
+        print(f"coni-gym train: no best_model.zip in {out}: the curriculum never reached its "
+              f"full ranges (level {venv.curriculum_level:.2f}; with curriculum.pace: steps it "
+              f"does at curriculum.until of timesteps, {cfg.curriculum.until} x "
+              f"{cfg.timesteps}); model.zip is the final policy", file=sys.stderr)
     summary = {"algo": cfg.algo, "task": cfg.task, "seed": cfg.seed,
                "timesteps": int(model.num_timesteps), "wall_time_s": wall,
-               "steps_per_s": model.num_timesteps / wall, "best": best, "final": curve[-1]}
+               "steps_per_s": model.num_timesteps / wall,
+               "best": best if np.isfinite(best["error"]) else None, "final": curve[-1]}
     (out / "curve.json").write_text(json.dumps(curve, indent=1))
     (out / "summary.json").write_text(json.dumps(summary, indent=1, default=float))
     plot_curve(curve, out / "curve.png", f"{cfg.algo.upper()} on {cfg.task}")
