@@ -7,7 +7,7 @@ the episode's metrics, with any agent ``coni-gym eval`` takes::
         --target deck --r 3.89 --v 0.47 --omega 1.84 --seed 2035 --every 10
 
 Columns: time [s]; the drone's height in W [m]; the relative position and its reference in N
-[m]; the relative velocity [m/s]; the tilt of the body z axis from W's z axis [deg]; the
+[m]; the relative velocity [m/s]; the tilt of the body z axis from N's z axis [deg]; the
 commanded collective thrust [m/s^2] and body rates [rad/s]; the true tracking error [m]. The
 last line gives the termination reason and whether the episode succeeded.
 """
@@ -15,18 +15,12 @@ last line gives the termination reason and whether the episode succeeded.
 from __future__ import annotations
 
 import argparse
-import math
 import sys
 
 import numpy as np
 
-from coni_gym.evaluation import build_agent, make_env
-
-
-def tilt_deg(quat: np.ndarray) -> float:
-    """The angle between the body z axis and W's z axis of the attitude ``[w, x, y, z]``."""
-    _, x, y, _ = (float(c) for c in quat)
-    return math.degrees(math.acos(max(-1.0, min(1.0, 1.0 - 2.0 * (x * x + y * y)))))
+from coni_gym.evaluation import build_agent, make_env, run_episode
+from coni_gym.tasks.landing import tilt_deg
 
 
 def _fmt(v: np.ndarray) -> str:
@@ -36,31 +30,34 @@ def _fmt(v: np.ndarray) -> str:
 def trace(task: str, agent: str, target: str, r: float | None, v: float | None,
           omega: float | None, seed: int, every: int, noise: str | None = None,
           sim_profile: str = "ideal", out=sys.stdout) -> dict:
-    """Run one episode, print every ``every``-th step and the last; return its metrics."""
+    """Run one episode (:func:`coni_gym.evaluation.run_episode`), print every ``every``-th step
+    and the last; return its metrics."""
     kwargs = {"target": target, "sim_profile": sim_profile}
     if noise is not None:
         kwargs["noise"] = noise
     env = make_env(task, r=r, v=v, omega=omega, **kwargs)
     ag = build_agent(agent, env)
-    obs, info = env.reset(seed=seed)
-    ag.reset(seed=seed)
     print(f"{'t':>6} {'z_W':>6}  {'rel_pos':<22} {'ref_pos':<22} {'rel_vel':<22} {'tilt':>5} "
           f"{'thrust':>6}  {'rates':<22} {'e_true':>6}", file=out)
-    k = 0
-    while True:
-        obs, _, terminated, truncated, info = env.step(ag.act(obs, info))
-        last = terminated or truncated
-        if k % every == 0 or last:
-            drone = info["world"]["drone"]
-            cmd = np.asarray(info["command"])
-            print(f"{info['t']:6.2f} {drone['pos'][2]:6.2f}  {_fmt(info['rel_state'][0:3]):<22} "
-                  f"{_fmt(info['ref'][0:3]):<22} {_fmt(info['rel_state'][3:6]):<22} "
-                  f"{tilt_deg(drone['quat']):5.0f} {cmd[0]:6.2f}  {_fmt(cmd[1:4]):<22} "
-                  f"{info['tracking_error_true']:6.3f}", file=out)
-        k += 1
-        if last:
-            break
-    metrics = dict(info["episode_metrics"])
+    calls, last = [0], [""]
+
+    def show(env: object, agent: object, obs: object, info: dict) -> None:
+        k = calls[0] - 1  # the control step just taken (the first call is the reset)
+        calls[0] += 1
+        if k < 0:
+            return
+        cmd = np.asarray(info["command"])
+        last[0] = (f"{info['t']:6.2f} {info['world']['drone']['pos'][2]:6.2f}  "
+                   f"{_fmt(info['rel_state'][0:3]):<22} {_fmt(info['ref'][0:3]):<22} "
+                   f"{_fmt(info['rel_state'][3:6]):<22} {float(tilt_deg(info['rel_state'])):5.0f} "
+                   f"{cmd[0]:6.2f}  {_fmt(cmd[1:4]):<22} {info['tracking_error_true']:6.3f}")
+        if k % every == 0:
+            print(last[0], file=out)
+            last[0] = ""
+
+    metrics = run_episode(env, ag, seed=seed, callback=show)
+    if last[0]:
+        print(last[0], file=out)  # the episode's last step
     print(f"ended: {metrics['termination_reason'] or 'time limit'}, success "
           f"{metrics['success']}, mean e_true {metrics['mean_tracking_error_true']:.3f} m",
           file=out)

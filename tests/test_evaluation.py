@@ -161,7 +161,7 @@ def test_cli_json_has_no_nan_or_numpy():
 
 def test_trace_episode_script_prints_the_episode_it_scores():
     """scripts/trace_episode.py: a line every N steps and the last, then how the episode ended,
-    matching the metrics it returns; the tilt is the body z axis' angle from W's."""
+    matching the metrics it returns."""
     import importlib.util
     import io
     import math
@@ -171,10 +171,6 @@ def test_trace_episode_script_prints_the_episode_it_scores():
     spec = importlib.util.spec_from_file_location("trace_episode", path)
     mod = importlib.util.module_from_spec(spec)
     spec.loader.exec_module(mod)
-    assert mod.tilt_deg(np.array([1.0, 0.0, 0.0, 0.0])) == 0.0
-    s = math.sqrt(0.5)
-    assert mod.tilt_deg(np.array([s, s, 0.0, 0.0])) == pytest.approx(90.0)
-    assert mod.tilt_deg(np.array([s, 0.0, 0.0, s])) == pytest.approx(0.0, abs=1e-6)  # yaw only
     out = io.StringIO()
     m = mod.trace("landing", "cascaded", "circle", 3.0, 0.5, 0.3, 7, 100, noise="none", out=out)
     lines = out.getvalue().splitlines()
