@@ -196,7 +196,8 @@ def test_v2w_features_see_the_errors_that_saturate_v2():
     """v2w is v2 followed by the position and velocity errors per 5 m and 5 m/s: a landing start
     at 7 m/s relative speed (omega r on a fast-turning deck) saturates v2's velocity error at
     4 m/s, but not v2w's wide one."""
-    from agents.sb3_features import FEATURE_SETS, OBS_FIELDS
+    from agents.sb3_features import FEATURE_SETS
+    from coni_gym.spec import OBS_FIELDS
 
     s = {k: slice(*v) for k, v in OBS_FIELDS.items()}
     obs = np.zeros(26)
