@@ -1,7 +1,8 @@
 """Copy a training run's best checkpoint into ``agents/checkpoints/<algo>_<task>/`` with what
 the loader and the docs read: ``model.zip`` (the run's ``best_model.zip``, else its final
 ``model.zip``), ``coni_gym.json``, ``config.yaml`` (with its seed), ``curve.json``,
-``curve.png`` and ``summary.json``.
+``curve.png``, ``summary.json`` and, if the checkpoint was chosen on the validation suite
+(``scripts/select_checkpoint.py``), ``selection.json``.
 
     .venv/bin/python scripts/ship_checkpoint.py runs/ppo_hover [--name ppo_hover]
 """
@@ -15,7 +16,8 @@ import sys
 from pathlib import Path
 
 ROOT = Path(__file__).resolve().parents[1]
-FILES = ("coni_gym.json", "config.yaml", "curve.json", "curve.png", "summary.json")
+FILES = ("coni_gym.json", "config.yaml", "curve.json", "curve.png", "summary.json",
+         "selection.json")
 
 
 def main() -> int:

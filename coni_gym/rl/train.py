@@ -5,7 +5,9 @@ TD3 on a few envs). Readable in one sitting: config -> env -> model -> callbacks
 
 Writes ``model.zip`` (the final policy), ``best_model.zip`` (lowest true tracking error on the
 evaluation set), ``config.yaml`` (the exact configuration), ``curve.json`` and ``curve.png``
-(the learning curve on the paper's metrics), ``summary.json`` (wall time, steps/s, results) and
+(the learning curve on the paper's metrics), ``summary.json`` (wall time, steps/s, results),
+with ``eval.keep_checkpoints`` every checkpoint evaluated at the full ranges
+(``checkpoints/step_<N>.zip``, for ``scripts/select_checkpoint.py``), and
 TensorBoard logs under ``tb/``.
 """
 
@@ -14,6 +16,7 @@ from __future__ import annotations
 import dataclasses
 import inspect
 import json
+import shutil
 import sys
 import time
 from dataclasses import dataclass, field
@@ -36,6 +39,8 @@ from coni_gym.config import (
 )
 
 ALGOS = ("ppo", "sac", "td3")
+#: where ``eval.keep_checkpoints`` saves a run's checkpoints, inside its output directory
+CHECKPOINT_DIR = "checkpoints"
 TASK_ENVS = {"hover": "HoverPointEnv", "landing": "LandingEnv", "orbit": "OrbitEnv",
              "rings": "RingCrossingEnv"}
 
@@ -50,8 +55,14 @@ class EvalConfig:
     episodes: int = num(1, ge=1, le=10_000, integer=True)
     seed: int = num(10_000, ge=0, le=SEED_MAX, integer=True)
     max_episode_steps: int | None = num(None, ge=1, le=1_000_000, integer=True)
+    #: also save every checkpoint evaluated at the curriculum's full ranges as
+    #: ``checkpoints/step_<N>.zip``, so that ``scripts/select_checkpoint.py`` can choose among
+    #: them on the validation suite (the in-run set is a few episodes: a noisy choice)
+    keep_checkpoints: bool = False
 
     def validate(self) -> None:
+        if not isinstance(self.keep_checkpoints, bool):
+            raise ConfigError(f"eval.keep_checkpoints: true or false, got {self.keep_checkpoints!r}")
         if not self.configs:
             raise ConfigError("eval.configs: give at least one (r, v, omega) configuration")
         for c in self.configs:
@@ -416,6 +427,14 @@ def train(cfg: TrainConfig, out: str | Path, progress: bool = True) -> dict[str,
             # the best: the highest success rate, then the lowest true error, at full ranges
             better = (res["success_rate"], -res["mean_tracking_error_true"]) > (
                 best.get("success", -1.0), -best["error"])
+            if venv.curriculum_level >= 1.0 and cfg.eval.keep_checkpoints:
+                kept = out / CHECKPOINT_DIR
+                kept.mkdir(exist_ok=True)
+                # the loader reads the task beside the zip
+                shutil.copy(out / "coni_gym.json", kept / "coni_gym.json")
+                self.model.save(kept / f"step_{n}.zip")
+                curve[-1]["checkpoint"] = f"{CHECKPOINT_DIR}/step_{n}.zip"
+                (out / "curve.json").write_text(json.dumps(curve, indent=1))
             if venv.curriculum_level >= 1.0 and better:
                 best.update(error=res["mean_tracking_error_true"], success=res["success_rate"],
                             timesteps=n)
