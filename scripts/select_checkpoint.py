@@ -37,7 +37,8 @@ from coni_gym.rl.train import CHECKPOINT_DIR
 
 #: the suite checkpoints are chosen on, and the one they must never be chosen on
 VALIDATION_SUITE = "validation"
-BENCHMARK_SUITE_PREFIX = "coni-gym-v"
+#: the benchmark suites' names (coni-gym-v1, ...); the validation suite is coni-gym-validation
+BENCHMARK_SUITE_NAME = re.compile(r"^coni-gym-v\d+$")
 _STEP = re.compile(r"^step_(\d+)\.zip$")
 
 
@@ -87,7 +88,7 @@ def select(run: Path, splits: list[str], suite: str = VALIDATION_SUITE, apply: b
     if not run.is_dir():
         raise ConfigError(f"run: {run} is not a directory; give a coni-gym train output directory")
     st = load_suite(suite)
-    if st.name.startswith(BENCHMARK_SUITE_PREFIX):
+    if BENCHMARK_SUITE_NAME.match(st.name):
         raise ConfigError(f"--suite: {st.name} is a benchmark suite; choose checkpoints on "
                           f"the validation suite ({VALIDATION_SUITE!r}), then score them on it")
     if not splits:

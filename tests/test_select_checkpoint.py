@@ -95,6 +95,9 @@ def test_selection_refuses_the_benchmark_and_other_tasks_splits(run, tmp_path, c
     sc = _script()
     with pytest.raises(ConfigError, match="benchmark suite"):
         sc.select(run, ["hover-heldout"], suite="v1", executor="inline", progress=False)
+    # the validation suite itself passes that check (and then names the split it lacks)
+    with pytest.raises(ConfigError, match="unknown split 'hover-heldout'"):
+        sc.select(run, ["hover-heldout"], suite="validation", executor="inline", progress=False)
     suite = tmp_path / "suite.yaml"
     suite.write_text(textwrap.dedent(SUITE))
     with pytest.raises(ConfigError, match="landing"):
