@@ -25,6 +25,30 @@ splits:
       - {task: hover, target: s-shape, r: 1.2, v: 1.8, omega: 0.3, sim_profile: ideal, noise: paper, seed: 10601}
       - {task: hover, target: random, r: 2.2, v: 0.8, omega: 1.2, sim_profile: ideal, noise: paper, seed: 10700}
       - {task: hover, target: random, r: 2.2, v: 0.8, omega: 1.2, sim_profile: ideal, noise: paper, seed: 10701}
+  hover-val-wide:
+    # drawn as v1's hover-heldout is (scripts/make_benchmark_suite.py), from its own generator:
+    # rng = numpy.random.default_rng(10900); per episode i: r = U(0, 2), v = U(0, 2),
+    # omega = U(0.01, 2.01), each rounded to 0.01; target (random, s-shape, deck)[i % 3]
+    description: "HoverPoint on random, s-shape and deck targets (6 each), (r, v, omega) drawn over the fixed-point ranges (r from 0, which hover-val's configurations do not reach); ideal profile, paper noise."
+    episodes:
+      - {task: hover, target: random, r: 1.89, v: 1.53, omega: 1.75, sim_profile: ideal, noise: paper, seed: 10900}
+      - {task: hover, target: s-shape, r: 1.01, v: 1.84, omega: 0.25, sim_profile: ideal, noise: paper, seed: 10901}
+      - {task: hover, target: deck, r: 1.19, v: 1.71, omega: 0.59, sim_profile: ideal, noise: paper, seed: 10902}
+      - {task: hover, target: random, r: 1.98, v: 0.78, omega: 0.9, sim_profile: ideal, noise: paper, seed: 10903}
+      - {task: hover, target: s-shape, r: 0.69, v: 1.73, omega: 1.92, sim_profile: ideal, noise: paper, seed: 10904}
+      - {task: hover, target: deck, r: 1.54, v: 1.28, omega: 1.43, sim_profile: ideal, noise: paper, seed: 10905}
+      - {task: hover, target: random, r: 1.38, v: 1.51, omega: 1.2, sim_profile: ideal, noise: paper, seed: 10906}
+      - {task: hover, target: s-shape, r: 2.0, v: 1.82, omega: 0.89, sim_profile: ideal, noise: paper, seed: 10907}
+      - {task: hover, target: deck, r: 1.44, v: 0.55, omega: 0.98, sim_profile: ideal, noise: paper, seed: 10908}
+      - {task: hover, target: random, r: 1.81, v: 0.06, omega: 0.19, sim_profile: ideal, noise: paper, seed: 10909}
+      - {task: hover, target: s-shape, r: 0.58, v: 0.73, omega: 1.92, sim_profile: ideal, noise: paper, seed: 10910}
+      - {task: hover, target: deck, r: 0.47, v: 0.04, omega: 0.77, sim_profile: ideal, noise: paper, seed: 10911}
+      - {task: hover, target: random, r: 0.2, v: 0.84, omega: 1.97, sim_profile: ideal, noise: paper, seed: 10912}
+      - {task: hover, target: s-shape, r: 1.3, v: 0.79, omega: 1.36, sim_profile: ideal, noise: paper, seed: 10913}
+      - {task: hover, target: deck, r: 1.77, v: 1.1, omega: 0.92, sim_profile: ideal, noise: paper, seed: 10914}
+      - {task: hover, target: random, r: 1.05, v: 0.03, omega: 0.8, sim_profile: ideal, noise: paper, seed: 10915}
+      - {task: hover, target: s-shape, r: 0.13, v: 0.67, omega: 0.72, sim_profile: ideal, noise: paper, seed: 10916}
+      - {task: hover, target: deck, r: 1.63, v: 0.74, omega: 0.17, sim_profile: ideal, noise: paper, seed: 10917}
   orbit-val:
     description: "Orbit, eight (r, v, omega, target) configurations of the training ranges, 2 seeds each; ideal profile, paper noise."
     episodes:
