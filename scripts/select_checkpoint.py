@@ -14,8 +14,9 @@ run's ``selection.json``. ``--apply`` copies the chosen checkpoint to ``best_mod
 in-run choice is kept as ``best_in_run.zip``), which ``scripts/ship_checkpoint.py`` then ships
 with the table.
 
-Each checkpoint's episodes are written under ``selection/<checkpoint>/`` as the benchmark
-writes them, so a selection that is stopped resumes where it stopped. A run without kept
+Each checkpoint's episodes are written under ``selection/<suite version>/<checkpoint>/`` as the
+benchmark writes them, so a selection that is stopped resumes where it stopped (and one on an
+edited suite starts afresh). A run without kept
 checkpoints is scored on its ``best_model.zip`` and ``model.zip``.
 """
 
@@ -97,8 +98,8 @@ def select(run: Path, splits: list[str], suite: str = VALIDATION_SUITE, apply: b
     rows = []
     for name, path in tqdm(candidates(run), desc=f"select {run.name}", unit="ckpt",
                            file=sys.stderr, disable=not progress):
-        res = run_benchmark(str(path), splits=splits, suite=suite, out=run / "selection" / name,
-                            progress=False, executor=executor)
+        res = run_benchmark(str(path), splits=splits, suite=suite, progress=False,
+                            out=run / "selection" / st.version / name, executor=executor)
         rows.append({"checkpoint": str(path.relative_to(run)), **score(res, splits)})
     chosen = min(rows, key=rank_key)
     selection = {"suite": st.name, "version": st.version, "splits": splits,

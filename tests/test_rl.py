@@ -18,6 +18,7 @@ import coni_gym  # noqa: E402, F401
 from agents import make_agent  # noqa: E402
 from agents.sb3_features import N_FEATURES, policy_features  # noqa: E402
 from agents.sb3_policy import CHECKPOINTS, SB3Policy  # noqa: E402
+from coni_gym.benchmark import load_suite  # noqa: E402
 from coni_gym.envs import HoverPointEnv, LandingEnv  # noqa: E402
 from coni_gym.evaluation import make_env, run_episode  # noqa: E402
 from coni_gym.rl.sb3 import SB3VecEnv  # noqa: E402
@@ -169,6 +170,10 @@ def test_shipped_checkpoints_have_config_curve_and_metadata():
             # the shipped config is the checkpoint's own run, key for key (its seed included)
             shipped = load_train_config(ROOT / "configs" / "rl" / f"{cfg.algo}_{cfg.task}.yaml")
             assert dataclasses.asdict(shipped) == dataclasses.asdict(cfg), name
+        if (d / "selection.json").exists():  # chosen on the validation suite, never the benchmark
+            sel = json.loads((d / "selection.json").read_text())
+            assert sel["suite"] == load_suite("validation").name and sel["applied"], name
+            assert sel["chosen"] in {c["checkpoint"] for c in sel["candidates"]}, name
 
 
 def test_v2_features_match_between_training_and_the_agent():

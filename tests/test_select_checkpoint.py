@@ -86,9 +86,13 @@ def test_selection_scores_every_checkpoint_and_applies_the_best(run, tmp_path):
     assert (run / "best_in_run.zip").read_bytes() == in_run
     assert json.loads((run / "selection.json").read_text())["chosen"] == sel["chosen"]
     assert "(chosen)" in sc.table(sel)
-    # resumed from selection/<checkpoint>/, not run again: the same numbers
+    # resumed from selection/<suite version>/<checkpoint>/, not run again: the same numbers
     again = sc.select(run, ["hover-a", "hover-b"], suite=suite, executor="inline", progress=False)
     assert again["candidates"] == rows
+    # an edited suite is another version: scored afresh, not refused as another run's rows
+    suite.write_text(textwrap.dedent(SUITE).replace("two short hover", "2 short hover"))
+    edited = sc.select(run, ["hover-a"], suite=suite, executor="inline", progress=False)
+    assert edited["version"] != sel["version"] and len(edited["candidates"]) == len(rows)
 
 
 def test_selection_refuses_the_benchmark_and_other_tasks_splits(run, tmp_path, capsys):

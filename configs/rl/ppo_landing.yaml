@@ -12,10 +12,18 @@
 # the critic could not tell a landing that will pay from one that will not. A 128x128 critic
 # (256x256 before) and two torch threads for the updates (update_threads) train 1.8x faster
 # here (9.8k against 5.5k steps/s), so the 15 minutes reach 8.9M steps instead of 5.0M.
-# On the validation suite's landing-val split (coni-gym benchmark --agent runs/RUN/best_model.zip
-# --suite validation --split landing-val --json):
-#   this config's shipped checkpoint (seed 1; 5.7M steps at 6.4k steps/s on a slower day, the
-#     best at 4.0M): success 0.8125, e_true 0.329 m, touchdown 0.08 m/s, 3.1 deg;
+# The shipped checkpoint is this config's run (seed 1, 6.6M steps in 15 min at 7.3k steps/s),
+# chosen among its nine kept checkpoints (eval.keep_checkpoints) on landing-val and
+# landing-val-wide by scripts/select_checkpoint.py (its table: selection.json beside the model):
+# the one at 6.5M steps, landing-val success 0.8125, e_true 0.226 m; landing-val-wide 0.556,
+# 0.635 m (the checkpoint shipped before: 0.8125, 0.329 m; 0.556, 0.619 m). With pace: steps its
+# curriculum and learning rate follow the steps only, so the checkpoint at 6.5M steps does not
+# depend on the machine's speed: max_wall_minutes only decides where the run stops (as
+# tests/test_rl.py::test_training_with_pace_steps_is_reproducible checks on a small run).
+# Runs before it (coni-gym benchmark --agent runs/RUN/best_model.zip --suite validation
+# --split landing-val --json), with pace: budget, eval every 1M steps, 20M timesteps:
+#   seed 1 (shipped before; 5.7M steps at 6.4k steps/s, the best at 4.0M): success 0.8125,
+#     e_true 0.329 m, touchdown 0.08 m/s, 3.1 deg;
 #   the same with seed 0 (8.9M steps at 9.8k steps/s, the best at 8.0M; shipped before):
 #     success 0.625, e_true 0.404 m;
 #   the same without critic_mean_error, 15 min (9.2M steps):          success 0.5625, e_true 0.824 m;
@@ -36,9 +44,11 @@
 #   1.3-4.5 s, 3 contacts with the vehicle beside the pad at omega 1.1-1.3); action_scale 1.15:
 #   0.50; v2w: 0.389; action_scale 1.15 with omega up to 2.4: 0.50;
 #   seed 3: 0.278; the two exploring-starts runs: 0.389 and 0.222.
+#   This config with action_scale 1.15, 7.0M steps, the best of its nine checkpoints (3.0M):
+#   landing-val 0.5625, landing-val-wide 0.444; its last two landed nothing.
 algo: ppo
 task: landing
-timesteps: 20000000
+timesteps: 7000000
 max_wall_minutes: 15.0
 seed: 1
 num_envs: 64
@@ -51,7 +61,7 @@ features: v2
 privileged: true
 critic_mean_error: true
 shaping: {progress: 10.0, precision: 1.0, precision_scale: 0.1, touchdown_bonus: 600.0}
-curriculum: {start: 0.1, until: 0.4, keys: [v, omega]}
+curriculum: {start: 0.1, until: 0.4, keys: [v, omega], pace: steps}
 action_scale: 1.0
 algo_kwargs:
   n_steps: 64
@@ -67,7 +77,8 @@ policy_kwargs:
   net_arch: {pi: [128, 128], vf: [128, 128]}
   log_std_init: -1.7
 eval:
-  every_steps: 1000000
+  every_steps: 500000
+  keep_checkpoints: true
   configs: [[4.0, 1.0, 0.31, circle], [4.0, 1.0, 0.71, circle], [3.5, 1.0, 1.0, random],
             [4.5, 1.5, 0.8, s-shape], [4.0, 1.0, 0.8, deck]]
   episodes: 1

@@ -1,6 +1,6 @@
 algo: ppo
 task: landing
-timesteps: 20000000
+timesteps: 7000000
 seed: 1
 num_envs: 64
 env:
@@ -42,7 +42,7 @@ policy_kwargs:
     - 128
   log_std_init: -1.7
 eval:
-  every_steps: 1000000
+  every_steps: 500000
   configs:
   - - 4.0
     - 1.0
@@ -67,6 +67,7 @@ eval:
   episodes: 1
   seed: 10000
   max_episode_steps: null
+  keep_checkpoints: true
 torch_threads: 1
 update_threads: 2
 lr_schedule: linear
@@ -85,6 +86,7 @@ curriculum:
   keys:
   - v
   - omega
+  pace: steps
 resume: null
 idle_on_touchdown: true
 start_noise: {}
