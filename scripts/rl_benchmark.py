@@ -141,7 +141,7 @@ GOALS = {"hover": [("table2-fixed-point", "mean_tracking_error_true", 0.035, "<=
 def training_table() -> list[str]:
     """How each shipped policy was trained, from its checkpoint's ``summary.json`` (or, for the
     rl-zoo3 one, its ``curve.json``)."""
-    lines = ["| policy | config (seed 0) | training | best checkpoint (validation set, seeds "
+    lines = ["| policy | config (seed) | training | checkpoint shipped (validation suite, seeds "
              "10,000+) |", "| --- | --- | --- | --- |"]
     for run in sorted(p for p in CHECKPOINTS.iterdir() if (p / "coni_gym.json").exists()):
         meta = json.loads((run / "coni_gym.json").read_text())
@@ -149,12 +149,20 @@ def training_table() -> list[str]:
         if summ.exists():
             s = json.loads(summ.read_text())
             best = s.get("best") or {}
-            cfg = f"`configs/rl/{s['algo']}_{s['task']}.yaml`"
+            cfg = f"`configs/rl/{s['algo']}_{s['task']}.yaml` ({s['seed']})"
+            chosen = (f"{best['timesteps'] / 1e6:.1f}M steps: in-run set success "
+                      f"{best['success']:.2f}, e_true {best['error']:.3f} m" if best else "final")
+            if (run / "selection.json").exists():  # scripts/select_checkpoint.py chose it
+                sel = json.loads((run / "selection.json").read_text())
+                row = next(c for c in sel["candidates"] if c["checkpoint"] == sel["chosen"])
+                step = int(Path(sel["chosen"]).stem.removeprefix("step_"))
+                chosen = (f"{step / 1e6:.1f}M steps, the best of "
+                          f"{len(sel['candidates'])} kept on {' + '.join(sel['splits'])}: success "
+                          f"{row['success_rate']:.2f}, e_true {row['mean_tracking_error_true']:.3f} m")
             lines.append(
                 f"| {s['algo'].upper()} {s['task']} | {cfg} | {s['wall_time_s'] / 60:.1f} min, "
                 f"{s['timesteps'] / 1e6:.1f}M steps ({s['steps_per_s'] / 1e3:.1f}k steps/s) | "
-                + (f"{best['timesteps'] / 1e6:.1f}M steps: success {best['success']:.2f}, "
-                   f"e_true {best['error']:.3f} m" if best else "final") + " |")
+                f"{chosen} |")
         elif (run / "curve.json").exists():
             curve = json.loads((run / "curve.json").read_text())
             last = curve[-1] if curve else {}
