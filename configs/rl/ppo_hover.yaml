@@ -25,6 +25,11 @@
 #     on a slow day (3.7M steps): hover-val 0.221 m, success 0.875;
 #   and a 128x128 critic, two update threads and precision_scale 0.03 (6.6M steps): 0.301 m,
 #     success 0.875 (two fast random targets lost).
+#   r drawn in [0, 2] (hover-heldout's range) instead of [0.3, 3], a 128x128 critic, two update
+#     threads, curriculum pace: steps, 6.5M steps in 14 min, its best of eight kept checkpoints
+#     on hover-val and hover-val-wide (scripts/select_checkpoint.py; 3.0M steps): hover-val
+#     0.075 m, success 0.938; hover-val-wide 0.198 m, 0.944 (this config's: 0.060 m, 1.0;
+#     0.176 m, 0.944).
 algo: ppo
 task: hover
 timesteps: 20000000
