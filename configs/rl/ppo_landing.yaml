@@ -46,6 +46,8 @@
 #   seed 3: 0.278; the two exploring-starts runs: 0.389 and 0.222.
 #   This config with action_scale 1.15, 7.0M steps, the best of its nine checkpoints (3.0M):
 #   landing-val 0.5625, landing-val-wide 0.444; its last two landed nothing.
+#   This config with seed 0, 6.8M steps, the best of its nine (its last, 6.8M): landing-val
+#   0.6875, landing-val-wide 0.611 (0.647 of the 34 episodes, against 0.676 for seed 1).
 algo: ppo
 task: landing
 timesteps: 7000000
