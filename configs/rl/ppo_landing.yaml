@@ -47,7 +47,8 @@
 #   This config with action_scale 1.15, 7.0M steps, the best of its nine checkpoints (3.0M):
 #   landing-val 0.5625, landing-val-wide 0.444; its last two landed nothing.
 #   This config with seed 0, 6.8M steps, the best of its nine (its last, 6.8M): landing-val
-#   0.6875, landing-val-wide 0.611 (0.647 of the 34 episodes, against 0.676 for seed 1).
+#   0.6875, landing-val-wide 0.611 (0.647 of the 34 episodes, against 0.676 for seed 1); seed 2,
+#   7.0M steps in 13 min: its best (5.5M) 0.5625 and 0.611 (0.588), its last two 0.06.
 algo: ppo
 task: landing
 timesteps: 7000000
