@@ -155,8 +155,8 @@ def training_table() -> list[str]:
             if (run / "selection.json").exists():  # scripts/select_checkpoint.py chose it
                 sel = json.loads((run / "selection.json").read_text())
                 row = next(c for c in sel["candidates"] if c["checkpoint"] == sel["chosen"])
-                stem = Path(sel["chosen"]).stem  # step_<N>, or best_model / model
-                at = (f"{int(stem[5:]) / 1e6:.1f}M steps" if stem.startswith("step_") else stem)
+                at = (f"{row['timesteps'] / 1e6:.1f}M steps" if row.get("timesteps")
+                      else Path(sel["chosen"]).stem)  # a run without kept checkpoints
                 chosen = (f"{at}, the best of "
                           f"{len(sel['candidates'])} kept on {' + '.join(sel['splits'])}: success "
                           f"{row['success_rate']:.2f}, e_true {row['mean_tracking_error_true']:.3f} m")

@@ -34,7 +34,7 @@ from tqdm import tqdm
 
 from coni_gym.benchmark import load_suite, run_benchmark
 from coni_gym.config import ConfigError, one_line
-from coni_gym.rl.train import CHECKPOINT_DIR
+from coni_gym.rl.train import CHECKPOINT_DIR, checkpoint_rank
 
 #: the suite checkpoints are chosen on, and the one they must never be chosen on
 VALIDATION_SUITE = "validation"
@@ -43,14 +43,14 @@ BENCHMARK_SUITE_NAME = re.compile(r"^coni-gym-v\d+$")
 _STEP = re.compile(r"^step_(\d+)\.zip$")
 
 
-def candidates(run: Path) -> list[tuple[str, Path]]:
-    """(name, path) of the checkpoints to score, in training order."""
+def candidates(run: Path) -> list[tuple[str, Path, int | None]]:
+    """(name, path, training steps or None) of the checkpoints to score, in training order."""
     kept = run / CHECKPOINT_DIR
     steps = sorted((int(m.group(1)), p) for p in (kept.iterdir() if kept.is_dir() else [])
                    if (m := _STEP.match(p.name)))
     if steps:
-        return [(p.stem, p) for _, p in steps]
-    found = [(p.stem, p) for p in (run / "best_model.zip", run / "model.zip") if p.exists()]
+        return [(p.stem, p, n) for n, p in steps]
+    found = [(p.stem, p, None) for p in (run / "best_model.zip", run / "model.zip") if p.exists()]
     if not found:
         raise ConfigError(f"run: {run} has no checkpoints ({CHECKPOINT_DIR}/step_<N>.zip, "
                           f"best_model.zip or model.zip); give a coni-gym train output directory")
@@ -79,11 +79,6 @@ def score(res: dict[str, Any], splits: list[str]) -> dict[str, Any]:
             "failure_rate": pooled("failure_rate"), "splits": per}
 
 
-def rank_key(row: dict[str, Any]) -> tuple[float, float]:
-    """Higher success first, then lower true error (as the in-run choice ranks)."""
-    return (-row["success_rate"], row["mean_tracking_error_true"])
-
-
 def select(run: Path, splits: list[str], suite: str = VALIDATION_SUITE, apply: bool = False,
            executor: str = "ray", progress: bool = True) -> dict[str, Any]:
     if not run.is_dir():
@@ -96,12 +91,14 @@ def select(run: Path, splits: list[str], suite: str = VALIDATION_SUITE, apply: b
         raise ConfigError(f"--split: name at least one split of {st.name}; valid: "
                           f"{', '.join(st.splits)}")
     rows = []
-    for name, path in tqdm(candidates(run), desc=f"select {run.name}", unit="ckpt",
+    for name, path, steps in tqdm(candidates(run), desc=f"select {run.name}", unit="ckpt",
                            file=sys.stderr, disable=not progress):
         res = run_benchmark(str(path), splits=splits, suite=suite, progress=False,
                             out=run / "selection" / st.version / name, executor=executor)
-        rows.append({"checkpoint": str(path.relative_to(run)), **score(res, splits)})
-    chosen = min(rows, key=rank_key)
+        rows.append({"checkpoint": str(path.relative_to(run)), "timesteps": steps,
+                     **score(res, splits)})
+    chosen = max(rows, key=lambda r: checkpoint_rank(r["success_rate"],
+                                                      r["mean_tracking_error_true"]))
     selection = {"suite": st.name, "version": st.version, "splits": splits,
                  "chosen": chosen["checkpoint"], "applied": apply, "candidates": rows}
     (run / "selection.json").write_text(json.dumps(selection, indent=1) + "\n")

@@ -39,10 +39,23 @@ from coni_gym.config import (
 )
 
 ALGOS = ("ppo", "sac", "td3")
-#: where ``eval.keep_checkpoints`` saves a run's checkpoints, inside its output directory
-CHECKPOINT_DIR = "checkpoints"
 TASK_ENVS = {"hover": "HoverPointEnv", "landing": "LandingEnv", "orbit": "OrbitEnv",
              "rings": "RingCrossingEnv"}
+#: where ``eval.keep_checkpoints`` saves a run's checkpoints, inside its output directory
+CHECKPOINT_DIR = "checkpoints"
+
+
+def kept_checkpoint(timesteps: int) -> str:
+    """Path, inside a run's output directory, of the checkpoint ``eval.keep_checkpoints`` keeps
+    at ``timesteps``."""
+    return f"{CHECKPOINT_DIR}/step_{timesteps}.zip"
+
+
+def checkpoint_rank(success_rate: float, error: float) -> tuple[float, float]:
+    """How checkpoints are compared, in the run and on the validation suite: the higher success
+    rate, then the lower true error (the larger tuple is the better checkpoint)."""
+    return (success_rate, -error)
+
 
 
 @dataclass
@@ -380,6 +393,9 @@ def train(cfg: TrainConfig, out: str | Path, progress: bool = True) -> dict[str,
                               arg="--config") from None
     (out / "config.yaml").write_text(yaml.safe_dump(dataclasses.asdict(cfg), sort_keys=False))
     (out / "coni_gym.json").write_text(json.dumps(checkpoint_metadata(cfg), indent=1))
+    if cfg.eval.keep_checkpoints:  # the loader reads the task beside each kept zip
+        (out / CHECKPOINT_DIR).mkdir(exist_ok=True)
+        shutil.copy(out / "coni_gym.json", out / CHECKPOINT_DIR / "coni_gym.json")
     venv.set_curriculum(1.0 if cfg.resume else cfg.curriculum.level(0.0),
                         tuple(cfg.curriculum.keys))
     curve: list[dict[str, Any]] = list(prior_curve)
@@ -416,26 +432,21 @@ def train(cfg: TrainConfig, out: str | Path, progress: bool = True) -> dict[str,
         def _evaluate(self, n: int) -> None:
             res = evaluate_policy_metrics(self.model, cfg)
             wall = time.perf_counter() - t_start
+            full = venv.curriculum_level >= 1.0  # only these compete, and only these are kept
             curve.append({"timesteps": n, "wall_s": wall, "curriculum": venv.curriculum_level,
                           **{k: res[k] for k in ("mean_tracking_error_true", "success_rate",
                                                  "failure_rate")}, "configs": res["configs"]})
+            if full and cfg.eval.keep_checkpoints:
+                curve[-1]["checkpoint"] = kept_checkpoint(n)
+                self.model.save(out / curve[-1]["checkpoint"])
             (out / "curve.json").write_text(json.dumps(curve, indent=1))  # readable while training
             self.logger.record("eval/mean_tracking_error_true", res["mean_tracking_error_true"])
             self.logger.record("eval/success_rate", res["success_rate"])
             self.bar.set_postfix(err=f"{res['mean_tracking_error_true']:.3f}",
                                  ok=f"{res['success_rate']:.2f}")
-            # the best: the highest success rate, then the lowest true error, at full ranges
-            better = (res["success_rate"], -res["mean_tracking_error_true"]) > (
-                best.get("success", -1.0), -best["error"])
-            if venv.curriculum_level >= 1.0 and cfg.eval.keep_checkpoints:
-                kept = out / CHECKPOINT_DIR
-                kept.mkdir(exist_ok=True)
-                # the loader reads the task beside the zip
-                shutil.copy(out / "coni_gym.json", kept / "coni_gym.json")
-                self.model.save(kept / f"step_{n}.zip")
-                curve[-1]["checkpoint"] = f"{CHECKPOINT_DIR}/step_{n}.zip"
-                (out / "curve.json").write_text(json.dumps(curve, indent=1))
-            if venv.curriculum_level >= 1.0 and better:
+            better = checkpoint_rank(res["success_rate"], res["mean_tracking_error_true"]) > \
+                checkpoint_rank(best.get("success", -1.0), best["error"])
+            if full and better:
                 best.update(error=res["mean_tracking_error_true"], success=res["success_rate"],
                             timesteps=n)
                 self.model.save(out / "best_model.zip")
