@@ -333,6 +333,38 @@ def test_exploring_starts_perturb_training_starts_only():
         load_train_config(None, start_noise={"tilt": 3.0})
 
 
+def test_oversampling_draws_the_hard_end_of_a_range():
+    """``oversample``: about ``fraction`` of the episodes draw the key from ``[low, high]``, the
+    rest from the whole range; while the curriculum's range ends below ``low`` it is unchanged;
+    a key that is not randomised, or a bad setting, is refused by name."""
+    def omegas(oversample, level=1.0, episodes=40):
+        venv = SB3VecEnv(HoverPointEnv, 1, seed=3, oversample=oversample, max_episode_steps=1,
+                         target="circle", randomize={"omega": [0.0, 2.0]})
+        venv.set_curriculum(level, ("omega",))
+        venv.reset()
+        out = []
+        for _ in range(episodes):  # every step ends an episode and starts one
+            venv.step_async(np.zeros((1, 4), np.float32))
+            venv.step_wait()
+            out.append(venv.runner.target_profiles[0].kwargs["omega"])
+        return np.array(out)
+
+    plain = omegas(None)
+    assert plain.min() < 0.5 and plain.max() > 1.5
+    hard = omegas({"key": "omega", "low": 1.5, "fraction": 0.5})
+    assert 0.6 < np.mean(hard >= 1.5) < 0.95  # half always, plus a quarter of the rest
+    assert hard.min() < 1.5  # the rest still from the whole range
+    assert np.all(omegas({"key": "omega", "low": 1.5, "fraction": 1.0}) >= 1.5)
+    assert omegas({"key": "omega", "low": 1.5, "fraction": 1.0}, level=0.5).max() <= 1.0
+    with pytest.raises(ValueError, match="oversample.key 'v' is not randomised"):
+        SB3VecEnv(HoverPointEnv, 1, oversample={"key": "v", "low": 1.0, "fraction": 0.5},
+                  randomize={"omega": [0.0, 2.0]})
+    with pytest.raises(ValueError, match=r"oversample.fraction must be a number in \[0, 1\]"):
+        load_train_config(None, oversample={"key": "omega", "low": 1.0, "fraction": 2})
+    with pytest.raises(ValueError, match="oversample.key must be one of v, omega, r"):
+        load_train_config(None, oversample={"key": "w", "low": 1.0, "fraction": 0.5})
+
+
 def test_asymmetric_actor_ignores_the_privileged_part(tmp_path):
     from agents.sb3_policy import AsymmetricActorCriticPolicy
     from coni_gym.rl.sb3 import N_PRIVILEGED

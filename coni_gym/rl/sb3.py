@@ -35,6 +35,12 @@ What it adds to the env for training (all optional, all off by default):
   random states for the same reason). The episodes it is scored on start as the task says.
 * a curriculum: :meth:`SB3VecEnv.set_curriculum` narrows the randomised ``v``, ``omega`` and
   ``r`` ranges to a fraction of their width (``low + level * (high - low)``).
+* ``oversample`` (the hard end of a range): a ``fraction`` of the episodes draw the randomised
+  ``key`` (``v``, ``omega`` or ``r``) from ``[low, high]`` instead of the curriculum's whole
+  range ``[lo, high]`` (while the curriculum's ``high`` is still below ``low``, from its whole
+  range), so the configurations where a policy fails (a landing at omega >= 1.4) come up more
+  often than a uniform draw gives them. The choice is made once per control step for the
+  episodes that start in it, from its own random stream.
 """
 
 from __future__ import annotations
@@ -63,6 +69,10 @@ START_NOISE_RANGES = {"fraction": (0.0, 1.0), "vel": (0.0, 10.0), "tilt": (0.0, 
                       "rate": (0.0, 10.0)}
 #: the exploring starts' own random stream (the episodes' draws stay those of their seeds)
 START_NOISE_STREAM = 0x5747
+#: the oversampling's own random stream
+OVERSAMPLE_STREAM = 0x0F5A
+#: the ranges a randomised key may be oversampled in
+OVERSAMPLE_KEYS = ("v", "omega", "r")
 
 
 def check_start_noise(start_noise: dict[str, float] | None) -> dict[str, float]:
@@ -84,6 +94,24 @@ def check_start_noise(start_noise: dict[str, float] | None) -> dict[str, float]:
             raise ValueError(f"start_noise.{k} must be a number in [{lo:g}, {hi:g}], got {x!r}")
         out[k] = float(x)
     return out
+
+
+def check_oversample(oversample: dict[str, Any] | None) -> dict[str, Any]:
+    """``oversample`` checked (``key`` one of :data:`OVERSAMPLE_KEYS`, ``low`` a finite number,
+    ``fraction`` in [0, 1]); ``{}`` when off."""
+    if not oversample:
+        return {}
+    if not isinstance(oversample, dict) or set(oversample) != {"key", "low", "fraction"}:
+        raise ValueError(f"oversample must be a mapping with exactly key, low and fraction, got "
+                         f"{oversample!r}")
+    key, low, frac = oversample["key"], oversample["low"], oversample["fraction"]
+    if key not in OVERSAMPLE_KEYS:
+        raise ValueError(f"oversample.key must be one of {', '.join(OVERSAMPLE_KEYS)}, got "
+                         f"{key!r}")
+    for name, x, lo, hi in (("low", low, -1e6, 1e6), ("fraction", frac, 0.0, 1.0)):
+        if isinstance(x, bool) or not isinstance(x, int | float) or not lo <= x <= hi:
+            raise ValueError(f"oversample.{name} must be a number in [{lo:g}, {hi:g}], got {x!r}")
+    return {"key": key, "low": float(low), "fraction": float(frac)}
 
 
 def privileged_state(rel: np.ndarray, ref: np.ndarray, target_omega: np.ndarray,
@@ -134,7 +162,8 @@ class SB3VecEnv(VecEnv):
                  features: str = "v1", privileged: bool = False,
                  shaping: dict[str, float] | None = None, plan_cache_step: float = 0.05,
                  idle_on_touchdown: bool = True, critic_mean_error: bool = False,
-                 start_noise: dict[str, float] | None = None, **env_kwargs: Any) -> None:
+                 start_noise: dict[str, float] | None = None,
+                 oversample: dict[str, Any] | None = None, **env_kwargs: Any) -> None:
         if features not in FEATURE_SETS:
             raise ValueError(f"features must be one of {sorted(FEATURE_SETS)}, got {features!r}")
         shaping = dict(shaping or {})
@@ -178,6 +207,12 @@ class SB3VecEnv(VecEnv):
         if getattr(self.task, "r_range", None) is not None:
             self._full_ranges["r"] = tuple(self.task.r_range)
         self.curriculum_level = 1.0
+        self._ranges = dict(self._full_ranges)  # the curriculum's ranges now
+        self.oversample = check_oversample(oversample)
+        if self.oversample and self.oversample["key"] not in self._full_ranges:
+            raise ValueError(f"oversample.key {self.oversample['key']!r} is not randomised "
+                             f"(env.randomize has {sorted(self._full_ranges) or 'none'})")
+        self._oversample_rng = np.random.default_rng([seed, OVERSAMPLE_STREAM])
         if plan_cache_step and getattr(self.task, "r_range", None) is not None and \
                 hasattr(self.task, "_plan"):
             self.task._plan = _cached_plans(self.task._plan, plan_cache_step)
@@ -207,11 +242,22 @@ class SB3VecEnv(VecEnv):
         for k, (lo, hi) in self._full_ranges.items():
             if k not in keys:
                 continue
-            rng = (lo, lo + level * (hi - lo))
-            if k == "r":
-                self.task.r_range = rng
-            else:
-                self.runner._target_ranges[k] = rng
+            self._ranges[k] = (lo, lo + level * (hi - lo))
+            self._set_range(k, self._ranges[k])
+
+    def _set_range(self, key: str, rng: tuple[float, float]) -> None:
+        """The range the episodes starting from now on draw ``key`` from."""
+        if key == "r":
+            self.task.r_range = rng
+        else:
+            self.runner._target_ranges[key] = rng
+
+    def _draw_oversampling(self) -> None:
+        """This step's range of the oversampled key (see the module docstring)."""
+        k, low = self.oversample["key"], self.oversample["low"]
+        lo, hi = self._ranges[k]
+        hard = hi > low and self._oversample_rng.random() < self.oversample["fraction"]
+        self._set_range(k, (max(lo, low), hi) if hard else (lo, hi))
 
     # -- observations --------------------------------------------------------------------------
     def _features(self, obs: np.ndarray, t: np.ndarray,
@@ -267,6 +313,8 @@ class SB3VecEnv(VecEnv):
         self._actions = policy_to_env_action(actions, self.hover_action, self.action_scale)
         if self.idle_on_touchdown and self._touched.any():
             self._actions[self._touched] = IDLE_ACTION
+        if self.oversample:  # for the episodes that start in this step
+            self._draw_oversampling()
 
     def step_wait(self) -> tuple[np.ndarray, np.ndarray, np.ndarray, list[dict[str, Any]]]:
         obs, reward, term, trunc, info = self.venv.step(self._actions)

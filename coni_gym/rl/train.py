@@ -176,6 +176,10 @@ class TrainConfig:
     #: drone's velocity (``vel``, m/s), tilt (``tilt``, rad) and body rates (``rate``, rad/s)
     #: perturbed; {}: off. Evaluation episodes start as the task says.
     start_noise: dict[str, float] = field(default_factory=dict)
+    #: the hard end of a randomised range (coni_gym.rl.sb3): ``fraction`` of the training
+    #: episodes draw ``key`` (v, omega or r) from ``[low, high]`` instead of its whole range;
+    #: {}: off
+    oversample: dict[str, Any] = field(default_factory=dict)
 
     def validate(self) -> None:
         if self.algo not in ALGOS:
@@ -198,10 +202,11 @@ class TrainConfig:
                              f"{self.features!r}")
         if self.critic_mean_error and not self.privileged:
             raise ConfigError("critic_mean_error needs privileged: true (it is a critic input)")
-        from coni_gym.rl.sb3 import check_start_noise
+        from coni_gym.rl.sb3 import check_oversample, check_start_noise
 
         try:
             check_start_noise(self.start_noise)
+            check_oversample(self.oversample)
         except ValueError as err:
             raise ConfigError(str(err)) from None
         if self.privileged and self.algo != "ppo":
@@ -356,6 +361,7 @@ def train(cfg: TrainConfig, out: str | Path, progress: bool = True) -> dict[str,
                      shaping={**cfg.shaping, "gamma": cfg.algo_kwargs.get("gamma", 0.99)},
                      idle_on_touchdown=cfg.idle_on_touchdown,
                      critic_mean_error=cfg.critic_mean_error, start_noise=cfg.start_noise,
+                     oversample=cfg.oversample,
                      **_vec_env_kwargs(cfg))
     algo_kwargs = dict(cfg.algo_kwargs)
     if cfg.lr_schedule == "linear":  # SB3 passes the remaining progress, 1 -> 0
