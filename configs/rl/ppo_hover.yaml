@@ -30,6 +30,10 @@
 #     on hover-val and hover-val-wide (scripts/select_checkpoint.py; 3.0M steps): hover-val
 #     0.075 m, success 0.938; hover-val-wide 0.198 m, 0.944 (this config's: 0.060 m, 1.0;
 #     0.176 m, 0.944).
+#   128 envs, minibatches of 4096, two update threads, curriculum pace: steps, timesteps 9M and
+#     oversample {key: omega, low: 1.2, fraction: 0.4} (0.64 of the episodes at omega >= 1.2
+#     rad/s), 6.8M steps in 15 min: all seven kept checkpoints hover-val 0.938, hover-val-wide
+#     0.944 (the best, 4.5M: 0.941 of the 34 against this config's 0.971; 0.143 m against 0.121).
 algo: ppo
 task: hover
 timesteps: 20000000

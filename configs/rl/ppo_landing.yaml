@@ -12,12 +12,15 @@
 # the critic could not tell a landing that will pay from one that will not. A 128x128 critic
 # (256x256 before) and two torch threads for the updates (update_threads) train 1.8x faster
 # here (9.8k against 5.5k steps/s), so the 15 minutes reach 8.9M steps instead of 5.0M.
-# The shipped checkpoint is this config's run (seed 1, 6.6M steps in 15 min at 7.3k steps/s),
-# chosen among its nine kept checkpoints (eval.keep_checkpoints) on landing-val and
-# landing-val-wide by scripts/select_checkpoint.py (its table: selection.json beside the model):
-# the one at 6.5M steps, landing-val success 0.8125, e_true 0.226 m; landing-val-wide 0.556,
-# 0.635 m (the checkpoint shipped before: 0.8125, 0.329 m; 0.556, 0.619 m). With pace: steps its
-# curriculum and learning rate follow the steps only, so the checkpoint at 6.5M steps does not
+# 256 envs with minibatches of 8192 (64 and 2048 before: the same 64-step rollouts, a quarter
+# of the gradient steps per sample) train at 10.5k steps/s here instead of 7.3k, 9.4M steps in
+# 15 min. The shipped checkpoint is this config's run (seed 1), chosen among its eight kept
+# checkpoints (eval.keep_checkpoints) on landing-val and landing-val-wide by
+# scripts/select_checkpoint.py (its table: selection.json beside the model): the one at 8.5M
+# steps, landing-val success 0.8125, e_true 0.307 m; landing-val-wide 0.667, 0.625 m: 0.735 of
+# the 34 episodes (the checkpoint shipped before, the 64-env config's seed-1 run at 6.5M steps:
+# 0.8125 and 0.556, 0.676 of the 34). With pace: steps its
+# curriculum and learning rate follow the steps only, so the checkpoint at 8.5M steps does not
 # depend on the machine's speed: max_wall_minutes only decides where the run stops (as
 # tests/test_rl.py::test_training_with_pace_steps_is_reproducible checks on a small run).
 # Runs before it (coni-gym benchmark --agent runs/RUN/best_model.zip --suite validation
@@ -49,12 +52,22 @@
 #   This config with seed 0, 6.8M steps, the best of its nine (its last, 6.8M): landing-val
 #   0.6875, landing-val-wide 0.611 (0.647 of the 34 episodes, against 0.676 for seed 1); seed 2,
 #   7.0M steps in 13 min: its best (5.5M) 0.5625 and 0.611 (0.588), its last two 0.06.
+#   The 64-env config (shipped before) with seed 1, 6.6M steps: its best kept checkpoint (6.5M)
+#   landing-val 0.8125, landing-val-wide 0.556 (0.676 of the 34).
+#   128 envs, minibatches of 4096, timesteps 12M (9.1M steps at 10.1k steps/s): its best (7.5M)
+#   0.8125 and 0.611 (0.706 of the 34).
+#   512 envs, minibatches of 16384, timesteps 16M (10.7M steps at 11.8k steps/s): it landed
+#   nothing before 10M steps; its best, the last, 0.6875 and 0.556 (0.618 of the 34).
+#   That 128-env config and oversample {key: omega, low: 1.2, fraction: 0.4} (the hard end of the omega
+#   range drawn in 0.64 of the episodes instead of 0.4), timesteps 9M, 8.7M steps: it learned
+#   to hover over the pad without touching down (its best kept checkpoint, 4.5M: 0.3125 and
+#   0.222; the later ones landed nothing).
 algo: ppo
 task: landing
-timesteps: 7000000
+timesteps: 14000000
 max_wall_minutes: 15.0
 seed: 1
-num_envs: 64
+num_envs: 256
 env:
   target: [circle, s-shape, random, deck]
   noise: paper
@@ -68,7 +81,7 @@ curriculum: {start: 0.1, until: 0.4, keys: [v, omega], pace: steps}
 action_scale: 1.0
 algo_kwargs:
   n_steps: 64
-  batch_size: 2048
+  batch_size: 8192
   n_epochs: 10
   learning_rate: 0.0005
   gamma: 0.995

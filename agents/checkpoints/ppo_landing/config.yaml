@@ -1,8 +1,8 @@
 algo: ppo
 task: landing
-timesteps: 7000000
+timesteps: 14000000
 seed: 1
-num_envs: 64
+num_envs: 256
 env:
   target:
   - circle
@@ -25,7 +25,7 @@ env:
 action_scale: 1.0
 algo_kwargs:
   n_steps: 64
-  batch_size: 2048
+  batch_size: 8192
   n_epochs: 10
   learning_rate: 0.0005
   gamma: 0.995
@@ -90,3 +90,4 @@ curriculum:
 resume: null
 idle_on_touchdown: true
 start_noise: {}
+oversample: {}
