@@ -339,7 +339,15 @@ def test_train_takes_task_and_algo_from_the_config_file(capfd, tmp_path, monkeyp
     # no --config: configs/rl/<algo>_<task>.yaml of the given algo and task
     assert main(["train", "--task", "landing", "--out", str(tmp_path / "o")]) == 0
     assert seen["cfg"].task == "landing" and seen["cfg"].algo == "ppo"
-    assert seen["cfg"].num_envs == 64  # from configs/rl/ppo_landing.yaml
+    from pathlib import Path
+
+    import yaml
+
+    from coni_gym.rl.train import TrainConfig
+
+    root = Path(__file__).resolve().parents[1]
+    shipped = yaml.safe_load((root / "configs" / "rl" / "ppo_landing.yaml").read_text())
+    assert seen["cfg"].num_envs == shipped["num_envs"] != TrainConfig().num_envs  # from the file
     capfd.readouterr()
 
 
