@@ -56,6 +56,10 @@
 #   landing-val 0.8125, landing-val-wide 0.556 (0.676 of the 34).
 #   128 envs, minibatches of 4096, timesteps 12M (9.1M steps at 10.1k steps/s): its best (7.5M)
 #   0.8125 and 0.611 (0.706 of the 34).
+#   This config with seed 0 (9.0M steps at 10.0k steps/s): its best (8.5M) 0.8125 and 0.667
+#   (0.735 of the 34, as the shipped run; e_true 0.460 against 0.476 m), its last five
+#   checkpoints but one at 0.706-0.735. Not swapped in: the same success, and an error 16 mm
+#   lower on a mean that the crashes set.
 #   512 envs, minibatches of 16384, timesteps 16M (10.7M steps at 11.8k steps/s): it landed
 #   nothing before 10M steps; its best, the last, 0.6875 and 0.556 (0.618 of the 34).
 #   That 128-env config and oversample {key: omega, low: 1.2, fraction: 0.4} (the hard end of the omega
