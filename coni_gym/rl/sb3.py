@@ -75,6 +75,13 @@ OVERSAMPLE_STREAM = 0x0F5A
 OVERSAMPLE_KEYS = ("v", "omega", "r")
 
 
+def _number_in(name: str, x: Any, lo: float, hi: float) -> float:
+    """``x`` as a float if it is a number in ``[lo, hi]``; else a ValueError naming ``name``."""
+    if isinstance(x, bool) or not isinstance(x, int | float) or not lo <= x <= hi:
+        raise ValueError(f"{name} must be a number in [{lo:g}, {hi:g}], got {x!r}")
+    return float(x)
+
+
 def check_start_noise(start_noise: dict[str, float] | None) -> dict[str, float]:
     """``start_noise`` with every key present (``fraction`` 1 and the stds 0 where not
     given), each checked against :data:`START_NOISE_RANGES`; ``{}`` when off."""
@@ -87,13 +94,8 @@ def check_start_noise(start_noise: dict[str, float] | None) -> dict[str, float]:
     if bad:
         raise ValueError(f"start_noise: unknown key(s) {bad}; valid: "
                          f"{', '.join(START_NOISE_RANGES)}")
-    out = {}
-    for k, (lo, hi) in START_NOISE_RANGES.items():
-        x = start_noise.get(k, 1.0 if k == "fraction" else 0.0)
-        if isinstance(x, bool) or not isinstance(x, int | float) or not lo <= x <= hi:
-            raise ValueError(f"start_noise.{k} must be a number in [{lo:g}, {hi:g}], got {x!r}")
-        out[k] = float(x)
-    return out
+    return {k: _number_in(f"start_noise.{k}", start_noise.get(k, 1.0 if k == "fraction" else 0.0),
+                          lo, hi) for k, (lo, hi) in START_NOISE_RANGES.items()}
 
 
 def check_oversample(oversample: dict[str, Any] | None) -> dict[str, Any]:
@@ -104,14 +106,12 @@ def check_oversample(oversample: dict[str, Any] | None) -> dict[str, Any]:
     if not isinstance(oversample, dict) or set(oversample) != {"key", "low", "fraction"}:
         raise ValueError(f"oversample must be a mapping with exactly key, low and fraction, got "
                          f"{oversample!r}")
-    key, low, frac = oversample["key"], oversample["low"], oversample["fraction"]
+    key = oversample["key"]
     if key not in OVERSAMPLE_KEYS:
         raise ValueError(f"oversample.key must be one of {', '.join(OVERSAMPLE_KEYS)}, got "
                          f"{key!r}")
-    for name, x, lo, hi in (("low", low, -1e6, 1e6), ("fraction", frac, 0.0, 1.0)):
-        if isinstance(x, bool) or not isinstance(x, int | float) or not lo <= x <= hi:
-            raise ValueError(f"oversample.{name} must be a number in [{lo:g}, {hi:g}], got {x!r}")
-    return {"key": key, "low": float(low), "fraction": float(frac)}
+    return {"key": key, "low": _number_in("oversample.low", oversample["low"], -1e6, 1e6),
+            "fraction": _number_in("oversample.fraction", oversample["fraction"], 0.0, 1.0)}
 
 
 def privileged_state(rel: np.ndarray, ref: np.ndarray, target_omega: np.ndarray,
