@@ -37,6 +37,21 @@ omega sees a relative speed of omega r, 5-8 m/s at r = 4 m, omega >= 1.2 rad/s):
     36:39 (p - p_ref) / 5         position error (per 5 m), clipped to +-2
     39:42 (v - v_ref) / 5         velocity error (per 5 m/s), clipped to +-2
 
+Feature set ``v2n`` (42 floats) is ``v2`` and two quantities of the non-inertial frame that a
+network would otherwise have to multiply out of the gyro, the position and the velocity (a
+landing that starts at rest in W on a target turning at omega >= 1.4 rad/s is a fast,
+Coriolis-dominated manoeuvre in N)::
+
+    36:39 (v + Omega x p) / 5              the velocity relative to N's origin in a frame that
+                                           does not turn with it (m/s, per 5 m/s): a drone at
+                                           rest in W reads -v_N, not omega r
+    39:42 (2 Omega x v + Omega x (Omega x p)) / 10
+                                           the fictitious acceleration, Coriolis and centrifugal,
+                                           that the thrust has to supply at this state to hold
+                                           the relative motion (m/s^2, per 10 m/s^2)
+
+each clipped to +-2 units.
+
 Actions: the policy's ``a in [-1, 1]^4`` is a change around hover,
 ``env_action = clip(hover_action + scale * a, -1, 1)`` (scale 0.5: thrust +-4.5 m/s^2,
 rates +-1.57 rad/s around hover), so an untrained policy starts near hover.
@@ -132,6 +147,24 @@ def wide_error_features(obs: np.ndarray) -> np.ndarray:
     return np.clip(e / WIDE_ERROR_UNIT, -2, 2).astype(np.float32)
 
 
+#: feature set v2n's scales (m/s and m/s^2 per feature unit); clipped to +-2 units
+FRAME_VEL_UNIT = 5.0
+FRAME_ACC_UNIT = 10.0
+N_FEATURES_V2N = N_FEATURES_V2 + 6
+
+
+def frame_features(obs: np.ndarray) -> np.ndarray:
+    """Features 36:42 of v2n: the velocity ``v + Omega x p`` per :data:`FRAME_VEL_UNIT` and the
+    fictitious acceleration ``2 Omega x v + Omega x (Omega x p)`` per :data:`FRAME_ACC_UNIT`,
+    from the estimate and the target's gyro."""
+    o = np.asarray(obs, dtype=np.float64)
+    p, v, om = o[..., _S["rel_pos"]], o[..., _S["rel_vel"]], o[..., _S["imu_gyro"]]
+    om_p = np.cross(om, p)
+    out = np.concatenate([(v + om_p) / FRAME_VEL_UNIT,
+                          (2 * np.cross(om, v) + np.cross(om, om_p)) / FRAME_ACC_UNIT], axis=-1)
+    return np.clip(out, -2, 2).astype(np.float32)
+
+
 def lookahead_features(ref_now: np.ndarray, ref_pos_ahead: list[np.ndarray],
                        ref_vel_ahead: np.ndarray) -> np.ndarray:
     """Features 27:36 of v2 from the reference now ``(..., 10)``, the positions ahead
@@ -155,14 +188,16 @@ def task_lookahead(task: Any, envs: np.ndarray, t: np.ndarray, ref_now: np.ndarr
 class FeatureSet:
     """A named set of policy features: its size and how an agent computes it for one step
     (``lookahead``: the task's reference ahead, :func:`task_lookahead`; ``wide``: the errors
-    on a wider scale, :func:`wide_error_features`; ``integral``: the episode's error integral,
-    :func:`error_integral_step`, last)."""
+    on a wider scale, :func:`wide_error_features`; ``frame``: the non-inertial frame's
+    velocity and acceleration terms, :func:`frame_features`; ``integral``: the episode's error
+    integral, :func:`error_integral_step`, last)."""
 
     name: str
     dim: int
     integral: bool = False
     lookahead: bool = False
     wide: bool = False
+    frame: bool = False
 
     def assemble(self, obs: np.ndarray, g: float = 9.81, lookahead: np.ndarray | None = None,
                  integral: np.ndarray | None = None) -> np.ndarray:
@@ -176,6 +211,8 @@ class FeatureSet:
             parts.append(np.asarray(lookahead, dtype=np.float32))
         if self.wide:
             parts.append(wide_error_features(obs))
+        if self.frame:
+            parts.append(frame_features(obs))
         if self.integral:
             if integral is None:
                 raise KeyError(f"feature set {self.name} needs the episode's error integral")
@@ -200,4 +237,5 @@ FEATURE_SETS = {"v1": FeatureSet("v1", N_FEATURES),
                 "v2": FeatureSet("v2", N_FEATURES_V2, lookahead=True),
                 "v1i": FeatureSet("v1i", N_FEATURES_V1I, integral=True),
                 "v2i": FeatureSet("v2i", N_FEATURES_V2I, integral=True, lookahead=True),
-                "v2w": FeatureSet("v2w", N_FEATURES_V2W, lookahead=True, wide=True)}
+                "v2w": FeatureSet("v2w", N_FEATURES_V2W, lookahead=True, wide=True),
+                "v2n": FeatureSet("v2n", N_FEATURES_V2N, lookahead=True, frame=True)}

@@ -223,6 +223,34 @@ def test_v2w_features_see_the_errors_that_saturate_v2():
     assert v2w.assemble(fast, lookahead=la)[40] < w[40]
 
 
+def test_v2n_frame_features_follow_the_relative_model():
+    """v2n is v2 followed by v + Omega x p and the fictitious acceleration. For a landing start
+    at rest in W beside a target turning at 1.8 rad/s, the first reads the vehicle's own velocity
+    (not omega r), and the second is what the relative model (coni_gym.dynamics) subtracts from
+    the thrust: at zero thrust and zero target acceleration, v_dot = -(features 39:42) * 10."""
+    from agents.sb3_features import FEATURE_SETS
+    from coni_gym.dynamics import relative_dynamics
+    from coni_gym.spec import OBS_FIELDS
+
+    s = {k: slice(*v) for k, v in OBS_FIELDS.items()}
+    om = np.array([0.0, 0.0, 1.8])
+    p, v_n = np.array([-3.9, 0.0, 2.0]), np.array([0.5, 0.0, 0.0])
+    v = -(v_n + np.cross(om, p))  # at rest in W: the relative velocity of DESIGN's start
+    obs = np.zeros(26)
+    obs[s["rel_pos"]], obs[s["rel_vel"]], obs[s["imu_gyro"]] = p, v, om
+    obs[s["rel_quat"]] = obs[s["ref_quat"]] = (1.0, 0.0, 0.0, 0.0)
+    obs[s["imu_acc"]] = (0.0, 0.0, 9.81)
+    la = np.zeros(9, np.float32)
+    f = FEATURE_SETS["v2n"].assemble(obs, lookahead=la)
+    assert f.shape == (FEATURE_SETS["v2n"].dim,) == (42,)
+    np.testing.assert_array_equal(f[:36], FEATURE_SETS["v2"].assemble(obs, lookahead=la))
+    np.testing.assert_allclose(f[36:39], -v_n / 5, atol=1e-6)
+    x = np.concatenate([p, v, [1.0, 0.0, 0.0, 0.0]])
+    x_dot = relative_dynamics(x, np.zeros(4), np.zeros(3), om)
+    np.testing.assert_allclose(x_dot[3:6], -10 * f[39:42], rtol=1e-5, atol=1e-5)
+    assert abs(f[39]) > 0.5  # the centripetal and Coriolis terms are metres per second squared
+
+
 @pytest.mark.parametrize("features", ["v1i", "v2i"])
 def test_v1i_error_integral_matches_between_training_and_the_agent(features):
     """The error integral the policy is trained on (batched, reset with each episode) is what
