@@ -50,7 +50,8 @@ Coriolis-dominated manoeuvre in N)::
                                            that the thrust has to supply at this state to hold
                                            the relative motion (m/s^2, per 10 m/s^2)
 
-each clipped to +-2 units.
+each clipped to +-2 units. Feature set ``v1in`` (36 floats) is ``v1``, these six (27:33) and the
+integral of ``v1i`` (33:36), for hover.
 
 Actions: the policy's ``a in [-1, 1]^4`` is a change around hover,
 ``env_action = clip(hover_action + scale * a, -1, 1)`` (scale 0.5: thrust +-4.5 m/s^2,
@@ -147,16 +148,17 @@ def wide_error_features(obs: np.ndarray) -> np.ndarray:
     return np.clip(e / WIDE_ERROR_UNIT, -2, 2).astype(np.float32)
 
 
-#: feature set v2n's scales (m/s and m/s^2 per feature unit); clipped to +-2 units
+#: feature sets v2n's and v1in's frame scales (m/s and m/s^2 per feature unit); clipped to +-2 units
 FRAME_VEL_UNIT = 5.0
 FRAME_ACC_UNIT = 10.0
 N_FEATURES_V2N = N_FEATURES_V2 + 6
+N_FEATURES_V1IN = N_FEATURES_V1I + 6
 
 
 def frame_features(obs: np.ndarray) -> np.ndarray:
-    """Features 36:42 of v2n: the velocity ``v + Omega x p`` per :data:`FRAME_VEL_UNIT` and the
-    fictitious acceleration ``2 Omega x v + Omega x (Omega x p)`` per :data:`FRAME_ACC_UNIT`,
-    from the estimate and the target's gyro."""
+    """Features 36:42 of v2n (27:33 of v1in): the velocity ``v + Omega x p`` per
+    :data:`FRAME_VEL_UNIT` and the fictitious acceleration ``2 Omega x v + Omega x (Omega x p)``
+    per :data:`FRAME_ACC_UNIT`, from the estimate and the target's gyro."""
     o = np.asarray(obs, dtype=np.float64)
     p, v, om = o[..., _S["rel_pos"]], o[..., _S["rel_vel"]], o[..., _S["imu_gyro"]]
     om_p = np.cross(om, p)
@@ -238,4 +240,5 @@ FEATURE_SETS = {"v1": FeatureSet("v1", N_FEATURES),
                 "v1i": FeatureSet("v1i", N_FEATURES_V1I, integral=True),
                 "v2i": FeatureSet("v2i", N_FEATURES_V2I, integral=True, lookahead=True),
                 "v2w": FeatureSet("v2w", N_FEATURES_V2W, lookahead=True, wide=True),
-                "v2n": FeatureSet("v2n", N_FEATURES_V2N, lookahead=True, frame=True)}
+                "v2n": FeatureSet("v2n", N_FEATURES_V2N, lookahead=True, frame=True),
+                "v1in": FeatureSet("v1in", N_FEATURES_V1IN, integral=True, frame=True)}

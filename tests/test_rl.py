@@ -249,9 +249,13 @@ def test_v2n_frame_features_follow_the_relative_model():
     x_dot = relative_dynamics(x, np.zeros(4), np.zeros(3), om)
     np.testing.assert_allclose(x_dot[3:6], -10 * f[39:42], rtol=1e-5, atol=1e-5)
     assert abs(f[39]) > 0.5  # the centripetal and Coriolis terms are metres per second squared
+    integral = np.full(3, 0.01)
+    h = FEATURE_SETS["v1in"].assemble(obs, integral=integral)  # hover's: v1, these, the integral
+    np.testing.assert_array_equal(h, np.concatenate([
+        FEATURE_SETS["v1"].assemble(obs), f[36:], FEATURE_SETS["v1i"].assemble(obs, integral=integral)[27:]]))
 
 
-@pytest.mark.parametrize("features", ["v1i", "v2i"])
+@pytest.mark.parametrize("features", ["v1i", "v2i", "v1in"])
 def test_v1i_error_integral_matches_between_training_and_the_agent(features):
     """The error integral the policy is trained on (batched, reset with each episode) is what
     the agent keeps (one env, reset by ``agent.reset()``), across an episode's end (``v2i``:
@@ -261,9 +265,10 @@ def test_v1i_error_integral_matches_between_training_and_the_agent(features):
     from coni_gym.envs import HoverPointEnv
 
     # (no noise: the vector env draws its noise from another stream than the single env)
-    kw = dict(noise="none", r=1.0 if features == "v1i" else 3.0, target="circle",
+    hover = features in ("v1i", "v1in")
+    kw = dict(noise="none", r=1.0 if hover else 3.0, target="circle",
               target_kwargs={"v": 1.0, "omega": 0.5}, max_episode_steps=30)
-    task, cls = ("hover", HoverPointEnv) if features == "v1i" else ("landing", LandingEnv)
+    task, cls = ("hover", HoverPointEnv) if hover else ("landing", LandingEnv)
     venv = SB3VecEnv(cls, 1, features=features, seed=5, **kw)
     feats = venv.reset()
     assert feats.shape == (1, FEATURE_SETS[features].dim)

@@ -5,7 +5,8 @@ What it adds to the env for training (all optional, all off by default):
 * ``features``: the policy's fixed features (``v1``: 27 from the observation; ``v2``: 36, with the
   task's reference ahead; ``v1i``: 30, v1 and a leaky integral of the position error kept per
   episode; ``v2i``: 39, v2 and that integral; ``v2w``: 42, v2 and the errors on a wider scale;
-  ``v2n``: 42, v2 and the non-inertial frame's velocity and fictitious acceleration), see
+  ``v2n``: 42, v2 and the non-inertial frame's velocity and fictitious acceleration; ``v1in``:
+  36, v1, those and the integral), see
   :mod:`agents.sb3_features`; actions are a change around hover.
 * ``privileged``: an asymmetric actor-critic's observation, ``[features, truth]``: the critic
   (training only) also reads :func:`privileged_state` (true errors, the target's rates, the

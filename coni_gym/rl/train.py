@@ -157,8 +157,9 @@ class TrainConfig:
     max_wall_minutes: float | None = num(None, gt=0)
     #: policy features (agents.sb3_features): "v1" (27, the observation), "v2" (36, with the
     #: reference ahead), "v1i" (30, v1 and a leaky integral of the position error), "v2i"
-    #: (39, v2 and that integral), "v2w" (42, v2 and the errors on a wider scale) or "v2n" (42,
-    #: v2 and the non-inertial frame's velocity and fictitious acceleration)
+    #: (39, v2 and that integral), "v2w" (42, v2 and the errors on a wider scale), "v2n" (42,
+    #: v2 and the non-inertial frame's velocity and fictitious acceleration) or "v1in" (36, v1,
+    #: those and the integral)
     features: str = "v1"
     #: PPO only: an asymmetric actor-critic, the critic also reads the privileged truth
     privileged: bool = False
