@@ -398,6 +398,51 @@ def test_oversampling_draws_the_hard_end_of_a_range():
         load_train_config(None, oversample={"key": "w", "low": 1.0, "fraction": 0.5})
 
 
+def test_drills_cut_the_hard_episodes_short_as_truncations():
+    """``oversample.seconds``: the hard episodes end after that many seconds as time-limit
+    truncations (their last observation as the terminal one, no episode stats), the env
+    starts a new episode in the same step, and the other episodes run their full length."""
+    venv = SB3VecEnv(LandingEnv, 4, seed=2, privileged=True, features="v2i",
+                     oversample={"key": "omega", "low": 1.2, "fraction": 0.5, "seconds": 0.1},
+                     target="circle", randomize={"omega": [0.0, 2.0]}, noise="none",
+                     max_episode_steps=25)
+    obs = venv.reset()
+    drills = plain = 0
+    for _ in range(200):
+        venv.step_async(np.zeros((4, 4), np.float32))
+        was_drill, steps = venv._drill.copy(), venv.runner.steps.copy()
+        nxt, _, done, infos = venv.step_wait()
+        for i in np.flatnonzero(done):
+            if infos[i].get("drill"):
+                drills += 1
+                assert was_drill[i] and steps[i] + 1 == 10  # 0.1 s at 100 Hz
+                assert infos[i]["TimeLimit.truncated"] and "episode" not in infos[i]
+                assert infos[i]["terminal_observation"].shape == obs.shape[1:]
+                assert venv.runner.steps[i] == 0  # a new episode has started
+                assert not np.array_equal(infos[i]["terminal_observation"], nxt[i])
+                np.testing.assert_array_equal(nxt[i, 36:39], 0.0)  # its integral starts again
+            elif "episode" in infos[i]:
+                plain += 1
+                assert not was_drill[i]
+        obs = nxt
+    assert drills > 5 and plain > 5
+    # drills need the hard end drawn: none without oversampling's fraction
+    venv = SB3VecEnv(LandingEnv, 2, seed=2, max_episode_steps=25, target="circle",
+                     oversample={"key": "omega", "low": 1.2, "fraction": 0.0, "seconds": 0.1},
+                     randomize={"omega": [0.0, 2.0]}, noise="none")
+    venv.reset()
+    for _ in range(60):
+        venv.step_async(np.zeros((2, 4), np.float32))
+        _, _, done, infos = venv.step_wait()
+        assert not any(inf.get("drill") for inf in infos)
+    with pytest.raises(ValueError, match=r"oversample.seconds must be a number in \[0.01"):
+        load_train_config(None, oversample={"key": "omega", "low": 1.0, "fraction": 0.5,
+                                            "seconds": 0})
+    with pytest.raises(ValueError, match="optionally seconds"):
+        load_train_config(None, oversample={"key": "omega", "low": 1.0, "fraction": 0.5,
+                                            "length": 2})
+
+
 def test_asymmetric_actor_ignores_the_privileged_part(tmp_path):
     from agents.sb3_policy import AsymmetricActorCriticPolicy
     from coni_gym.rl.sb3 import N_PRIVILEGED

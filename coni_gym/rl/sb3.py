@@ -41,7 +41,12 @@ What it adds to the env for training (all optional, all off by default):
   range ``[lo, high]`` (while the curriculum's ``high`` is still below ``low``, from its whole
   range), so the configurations where a policy fails (a landing at omega >= 1.4) come up more
   often than a uniform draw gives them. The choice is made once per control step for the
-  episodes that start in it, from its own random stream.
+  episodes that start in it, from its own random stream. With ``seconds``, those episodes are
+  drills: each is cut after ``seconds`` of flight (a time-limit truncation, so PPO bootstraps
+  its value there) and a new episode starts. A landing that starts at rest in W beside a
+  target turning fast has its hard part in the first two seconds; drills give that part more
+  of the samples without more hard landings (an oversampled landing policy learned to hover
+  over the pad instead).
 """
 
 from __future__ import annotations
@@ -101,18 +106,23 @@ def check_start_noise(start_noise: dict[str, float] | None) -> dict[str, float]:
 
 def check_oversample(oversample: dict[str, Any] | None) -> dict[str, Any]:
     """``oversample`` checked (``key`` one of :data:`OVERSAMPLE_KEYS`, ``low`` a finite number,
-    ``fraction`` in [0, 1]); ``{}`` when off."""
+    ``fraction`` in [0, 1], ``seconds`` (optional, drills) in [0.01, 1e4]); ``{}`` when off."""
     if not oversample:
         return {}
-    if not isinstance(oversample, dict) or set(oversample) != {"key", "low", "fraction"}:
-        raise ValueError(f"oversample must be a mapping with exactly key, low and fraction, got "
-                         f"{oversample!r}")
+    keys = set(oversample) if isinstance(oversample, dict) else set()
+    if not isinstance(oversample, dict) or not {"key", "low", "fraction"} <= keys <= \
+            {"key", "low", "fraction", "seconds"}:
+        raise ValueError(f"oversample must be a mapping with key, low and fraction (and "
+                         f"optionally seconds), got {oversample!r}")
     key = oversample["key"]
     if key not in OVERSAMPLE_KEYS:
         raise ValueError(f"oversample.key must be one of {', '.join(OVERSAMPLE_KEYS)}, got "
                          f"{key!r}")
-    return {"key": key, "low": _number_in("oversample.low", oversample["low"], -1e6, 1e6),
-            "fraction": _number_in("oversample.fraction", oversample["fraction"], 0.0, 1.0)}
+    out = {"key": key, "low": _number_in("oversample.low", oversample["low"], -1e6, 1e6),
+           "fraction": _number_in("oversample.fraction", oversample["fraction"], 0.0, 1.0)}
+    if "seconds" in oversample:
+        out["seconds"] = _number_in("oversample.seconds", oversample["seconds"], 0.01, 1e4)
+    return out
 
 
 def privileged_state(rel: np.ndarray, ref: np.ndarray, target_omega: np.ndarray,
@@ -214,6 +224,11 @@ class SB3VecEnv(VecEnv):
             raise ValueError(f"oversample.key {self.oversample['key']!r} is not randomised "
                              f"(env.randomize has {sorted(self._full_ranges) or 'none'})")
         self._oversample_rng = np.random.default_rng([seed, OVERSAMPLE_STREAM])
+        self._hard_now = False  # this step's draw: the episodes that start in it are hard
+        # drills (oversample.seconds): which episodes are drills, and their length in steps
+        self._drill = np.zeros(num_envs, bool)
+        self._drill_steps = (max(1, int(round(self.oversample["seconds"] / self.runner.dt)))
+                             if "seconds" in self.oversample else 0)
         if plan_cache_step and getattr(self.task, "r_range", None) is not None and \
                 hasattr(self.task, "_plan"):
             self.task._plan = _cached_plans(self.task._plan, plan_cache_step)
@@ -258,6 +273,7 @@ class SB3VecEnv(VecEnv):
         k, low = self.oversample["key"], self.oversample["low"]
         lo, hi = self._ranges[k]
         hard = hi > low and self._oversample_rng.random() < self.oversample["fraction"]
+        self._hard_now = bool(hard)
         self._set_range(k, (max(lo, low), hi) if hard else (lo, hi))
 
     # -- observations --------------------------------------------------------------------------
@@ -373,8 +389,35 @@ class SB3VecEnv(VecEnv):
                 self.runner.rel[ended, 0:3] - self.runner.ref[ended, 0:3], axis=1)
             if self._integral is not None:
                 self._integral[ended] = 0.0
+            self._drill[ended] = self._drill_steps > 0 and self._hard_now
         self._integral = self._advance_integral(obs)
-        return self._observe(obs, self.runner.t, priv, self._integral), reward, done, infos
+        out = self._observe(obs, self.runner.t, priv, self._integral)
+        if self._drill_steps:
+            cut = self._drill & ~done & (self.runner.steps >= self._drill_steps)
+            if cut.any():
+                out = self._end_drills(cut, out, done, infos)
+        return out, reward, done, infos
+
+    def _end_drills(self, cut: np.ndarray, out: np.ndarray, done: np.ndarray,
+                    infos: list[dict[str, Any]]) -> np.ndarray:
+        """Truncate the drills ``cut`` (their time is up): this step's observation becomes
+        their terminal one, and each starts a new episode (drawn as any that starts now).
+        ``done`` and ``infos`` are updated in place; the new observation is returned."""
+        rows = np.flatnonzero(cut)
+        for i in rows:
+            infos[i] = {"terminal_observation": out[i].copy(), "TimeLimit.truncated": True,
+                        "drill": True}  # (no "episode": drills stay out of the episode stats)
+        done[rows] = True
+        obs, _ = self.venv.reset(options={"reset_mask": cut})
+        self._touched[rows] = False
+        self._prev_err[rows] = np.linalg.norm(
+            self.runner.rel[rows, 0:3] - self.runner.ref[rows, 0:3], axis=1)
+        if self._integral is not None:
+            self._integral[rows] = 0.0
+            self._integral[rows] = self._advance_integral(obs)[rows]
+        self._drill[rows] = self._hard_now
+        priv = self._priv_now() if self.privileged else None
+        return self._observe(obs, self.runner.t, priv, self._integral)
 
     def _final_progress(self, info: dict[str, Any]) -> np.ndarray:
         passed = info.get("rings_passed")

@@ -179,8 +179,8 @@ class TrainConfig:
     #: perturbed; {}: off. Evaluation episodes start as the task says.
     start_noise: dict[str, float] = field(default_factory=dict)
     #: the hard end of a randomised range (coni_gym.rl.sb3): ``fraction`` of the training
-    #: episodes draw ``key`` (v, omega or r) from ``[low, high]`` instead of its whole range;
-    #: {}: off
+    #: episodes draw ``key`` (v, omega or r) from ``[low, high]`` instead of its whole range
+    #: (with ``seconds``: drills, cut after that long as time-limit truncations); {}: off
     oversample: dict[str, Any] = field(default_factory=dict)
 
     def validate(self) -> None:
