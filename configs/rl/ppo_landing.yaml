@@ -1,5 +1,5 @@
 # PPO on Landing over the paper's fixed-plan ranges: start range r in [3, 5] m, v in [0, 2] m/s,
-# omega in [0, 2] rad/s, circle, s-shape, random and deck targets, paper noise. Features v2
+# omega in [0, 2] rad/s, circle, s-shape, random and deck targets, paper noise. Features v2n
 # (the plan ahead), asymmetric actor-critic, a precision term and a bonus for a landing that
 # stayed landed (without it hovering over the pad pays about as much as landing); curriculum
 # on v and omega over the first 40 %; at most 15 minutes of wall time. With contact and the
@@ -14,13 +14,18 @@
 # here (9.8k against 5.5k steps/s), so the 15 minutes reach 8.9M steps instead of 5.0M.
 # 256 envs with minibatches of 8192 (64 and 2048 before: the same 64-step rollouts, a quarter
 # of the gradient steps per sample) train at 10.5k steps/s here instead of 7.3k, 9.4M steps in
-# 15 min. The shipped checkpoint is this config's run (seed 1), chosen among its eight kept
+# 15 min. Features v2n (v2 and the non-inertial frame's velocity v + Omega x p and fictitious
+# acceleration 2 Omega x v + Omega x (Omega x p), agents/sb3_features.py): the landings that
+# fail start at rest in W beside a target turning at omega >= 1.2 rad/s, a Coriolis-dominated
+# manoeuvre in N, and v2 leaves those products to the network. The shipped checkpoint is this
+# config's run (seed 1; 11.4M steps at 12.6k steps/s, a faster day), chosen among its twelve kept
 # checkpoints (eval.keep_checkpoints) on landing-val and landing-val-wide by
-# scripts/select_checkpoint.py (its table: selection.json beside the model): the one at 8.5M
-# steps, landing-val success 0.8125, e_true 0.307 m; landing-val-wide 0.667, 0.625 m: 0.735 of
-# the 34 episodes (the checkpoint shipped before, the 64-env config's seed-1 run at 6.5M steps:
-# 0.8125 and 0.556, 0.676 of the 34). With pace: steps its
-# curriculum and learning rate follow the steps only, so the checkpoint at 8.5M steps does not
+# scripts/select_checkpoint.py (its table: selection.json beside the model): its last, at 11.4M
+# steps, landing-val success 0.8125, landing-val-wide 0.778, e_true 0.390 m over the two: 0.794
+# of the 34 episodes (its checkpoints at 8.5M and 9.5M: 0.735, at 10.0M and 10.5M: 0.765). The
+# checkpoint shipped before (features v2, 8.5M of 9.4M steps at 10.5k steps/s): 0.8125 and 0.667,
+# 0.735 of the 34, e_true 0.476 m. With pace: steps its
+# curriculum and learning rate follow the steps only, so the checkpoint at 11.4M steps does not
 # depend on the machine's speed: max_wall_minutes only decides where the run stops (as
 # tests/test_rl.py::test_training_with_pace_steps_is_reproducible checks on a small run).
 # Runs before it (coni-gym benchmark --agent runs/RUN/best_model.zip --suite validation
@@ -66,6 +71,13 @@
 #   range drawn in 0.64 of the episodes instead of 0.4), timesteps 9M, 8.7M steps: it learned
 #   to hover over the pad without touching down (its best kept checkpoint, 4.5M: 0.3125 and
 #   0.222; the later ones landed nothing).
+#   The v2 config (256 envs) shipped before, seed 1, 9.4M steps: its best (8.5M) 0.8125 and
+#   0.667 (0.735 of the 34).
+#   This config and oversample drills {key: omega, low: 1.2, fraction: 0.5, seconds: 2.5} (half
+#   the episodes, once the curriculum reaches omega 1.2, are 2.5-s drills at omega >= 1.2, cut
+#   as time-limit truncations), 10.9M steps at 12.1k steps/s: lower errors (e_true 0.24-0.30 m
+#   over the 34 against 0.35-0.39 m) but fewer and unsteady landings, its best (8.5M) 0.8125
+#   and 0.611 (0.706 of the 34), the others 0.03-0.68.
 algo: ppo
 task: landing
 timesteps: 14000000
@@ -77,7 +89,7 @@ env:
   noise: paper
   reward_weights: {alive: 0.2}
   randomize: {r: [3.0, 5.0], v: [0.0, 2.0], omega: [0.0, 2.0]}
-features: v2
+features: v2n
 privileged: true
 critic_mean_error: true
 shaping: {progress: 10.0, precision: 1.0, precision_scale: 0.1, touchdown_bonus: 600.0}

@@ -72,7 +72,7 @@ torch_threads: 1
 update_threads: 2
 lr_schedule: linear
 max_wall_minutes: 15.0
-features: v2
+features: v2n
 privileged: true
 critic_mean_error: true
 shaping:
