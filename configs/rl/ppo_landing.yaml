@@ -78,6 +78,9 @@
 #   as time-limit truncations), 10.9M steps at 12.1k steps/s: lower errors (e_true 0.24-0.30 m
 #   over the 34 against 0.35-0.39 m) but fewer and unsteady landings, its best (8.5M) 0.8125
 #   and 0.611 (0.706 of the 34), the others 0.03-0.68.
+#   This config with timesteps 11M (the learning rate then reaches zero by the 15 minutes'
+#   end), 10.2M steps at 11.3k steps/s: its best (its last, 10.2M) 0.8125 and 0.722 (0.765 of
+#   the 34); its last four checkpoints 0.735-0.765.
 algo: ppo
 task: landing
 timesteps: 14000000
