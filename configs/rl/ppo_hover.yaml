@@ -34,6 +34,14 @@
 #     oversample {key: omega, low: 1.2, fraction: 0.4} (0.64 of the episodes at omega >= 1.2
 #     rad/s), 6.8M steps in 15 min: all seven kept checkpoints hover-val 0.938, hover-val-wide
 #     0.944 (the best, 4.5M: 0.941 of the 34 against this config's 0.971; 0.143 m against 0.121).
+#   256 envs, minibatches of 8192, two update threads, curriculum pace: steps, timesteps 6.5M,
+#     6.1M steps in 15 min: its best of eight kept checkpoints, the last, hover-val 1.0,
+#     hover-val-wide 0.833 (0.912 of the 34, e_true 0.119 m), still improving at the end.
+#   features v1in (v1i and the non-inertial frame's velocity and fictitious acceleration,
+#     agents/sb3_features.py), otherwise this config, 4.2M steps on a slow day: its best (2.0M)
+#     0.938 and 0.889 (0.912 of the 34, 0.194 m).
+#   this config and drills (oversample {key: omega, low: 1.2, fraction: 0.5, seconds: 2.5}),
+#     4.1M steps: its in-run set at 0.39-0.52 m (this config's: 0.075 m); not evaluated further.
 algo: ppo
 task: hover
 timesteps: 20000000
