@@ -5,7 +5,8 @@ A checkpoint is an SB3 ``.zip``; what the policy sees is stored beside it in ``c
 
     {"task": "hover", "algo": "ppo", "obs": "plain" | "adapter",
      "vecnormalize": "vecnormalize.pkl" | null,     # relative to the zip's folder
-     "action_scale": 0.5, "features": "v1" | "v2" | "v1i" | "v2i" | "v2w" | "v2n" | "v1in"}   # adapter only
+     "action_scale": 0.5,                            # adapter only, with features:
+     "features": "v1" | "v2" | "v1i" | "v2i" | "v2w" | "v2n" | "v1in"}
 
 ``obs: plain``: the policy reads the env's raw ``Box(26,)`` observation (after the frozen
 ``VecNormalize`` statistics, when there are any) and returns the env's action, as rl-zoo3 trains

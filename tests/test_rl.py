@@ -251,8 +251,9 @@ def test_v2n_frame_features_follow_the_relative_model():
     assert abs(f[39]) > 0.5  # the centripetal and Coriolis terms are metres per second squared
     integral = np.full(3, 0.01)
     h = FEATURE_SETS["v1in"].assemble(obs, integral=integral)  # hover's: v1, these, the integral
-    np.testing.assert_array_equal(h, np.concatenate([
-        FEATURE_SETS["v1"].assemble(obs), f[36:], FEATURE_SETS["v1i"].assemble(obs, integral=integral)[27:]]))
+    with_integral = FEATURE_SETS["v1i"].assemble(obs, integral=integral)
+    np.testing.assert_array_equal(
+        h, np.concatenate([FEATURE_SETS["v1"].assemble(obs), f[36:], with_integral[27:]]))
 
 
 @pytest.mark.parametrize("features", ["v1i", "v2i", "v1in"])

@@ -384,11 +384,7 @@ class SB3VecEnv(VecEnv):
                     "mean_tracking_error_true": float(em["mean_tracking_error_true"][i]),
                     "termination_reason": str(em["termination_reason"][i]),
                 }
-            # a new episode starts from its own reset error (and a zero error integral)
-            self._prev_err[ended] = np.linalg.norm(
-                self.runner.rel[ended, 0:3] - self.runner.ref[ended, 0:3], axis=1)
-            if self._integral is not None:
-                self._integral[ended] = 0.0
+            self._restart(ended)
             self._drill[ended] = self._drill_steps > 0 and self._hard_now
         self._integral = self._advance_integral(obs)
         out = self._observe(obs, self.runner.t, priv, self._integral)
@@ -397,6 +393,14 @@ class SB3VecEnv(VecEnv):
             if cut.any():
                 out = self._end_drills(cut, out, done, infos)
         return out, reward, done, infos
+
+    def _restart(self, rows: np.ndarray) -> None:
+        """The shaping and feature state of episodes that start now in ``rows``: each from its
+        own reset error (and a zero error integral)."""
+        self._prev_err[rows] = np.linalg.norm(
+            self.runner.rel[rows, 0:3] - self.runner.ref[rows, 0:3], axis=1)
+        if self._integral is not None:
+            self._integral[rows] = 0.0
 
     def _end_drills(self, cut: np.ndarray, out: np.ndarray, done: np.ndarray,
                     infos: list[dict[str, Any]]) -> np.ndarray:
@@ -410,10 +414,8 @@ class SB3VecEnv(VecEnv):
         done[rows] = True
         obs, _ = self.venv.reset(options={"reset_mask": cut})
         self._touched[rows] = False
-        self._prev_err[rows] = np.linalg.norm(
-            self.runner.rel[rows, 0:3] - self.runner.ref[rows, 0:3], axis=1)
+        self._restart(rows)
         if self._integral is not None:
-            self._integral[rows] = 0.0
             self._integral[rows] = self._advance_integral(obs)[rows]
         self._drill[rows] = self._hard_now
         priv = self._priv_now() if self.privileged else None
