@@ -29,9 +29,11 @@ from typing import Any
 
 import numpy as np
 import torch as th
+from gymnasium import spaces
 from stable_baselines3.common.policies import ActorCriticPolicy
-from stable_baselines3.common.torch_layers import MlpExtractor
+from stable_baselines3.common.torch_layers import BaseFeaturesExtractor, MlpExtractor
 from stable_baselines3.common.utils import get_device
+from stable_baselines3.sac.policies import Actor, SACPolicy
 from torch import nn
 
 from agents.sb3_features import FEATURE_SETS, error_integral_step, policy_to_env_action
@@ -350,6 +352,42 @@ class AsymmetricActorCriticPolicy(ActorCriticPolicy):
     def _build_mlp_extractor(self) -> None:
         self.mlp_extractor = _AsymmetricExtractor(self.features_dim, self.net_arch,
                                                   self.activation_fn, self.device, self.n_actor)
+
+    def _get_constructor_parameters(self) -> dict[str, Any]:
+        data = super()._get_constructor_parameters()
+        data["n_actor"] = self.n_actor
+        return data
+
+
+class _ActorSlice(BaseFeaturesExtractor):
+    """The first ``n_actor`` entries of the observation (the onboard features): what an
+    asymmetric SAC's actor reads."""
+
+    def __init__(self, observation_space: spaces.Box, n_actor: int) -> None:
+        super().__init__(observation_space, features_dim=n_actor)
+        self.n_actor = n_actor
+
+    def forward(self, observations: th.Tensor) -> th.Tensor:
+        return observations[..., :self.n_actor]
+
+
+class AsymmetricSACPolicy(SACPolicy):
+    """An asymmetric actor-critic for SAC, as :class:`AsymmetricActorCriticPolicy` for PPO: the
+    observation is ``[onboard features (n_actor), privileged truth]``; the actor sees the
+    onboard part only, the two Q networks (training only) both."""
+
+    def __init__(self, *args: Any, n_actor: int = 27, **kwargs: Any) -> None:
+        if kwargs.get("share_features_extractor"):
+            raise ValueError("AsymmetricSACPolicy: share_features_extractor must be false (the "
+                             "actor reads a slice of the critics' input)")
+        self.n_actor = int(n_actor)
+        super().__init__(*args, **kwargs)
+
+    def make_actor(self, features_extractor: BaseFeaturesExtractor | None = None) -> Actor:
+        # (the actor never shares the critics' extractor: it reads a slice of their input)
+        actor_kwargs = self._update_features_extractor(
+            self.actor_kwargs, _ActorSlice(self.observation_space, self.n_actor))
+        return Actor(**actor_kwargs).to(self.device)
 
     def _get_constructor_parameters(self) -> dict[str, Any]:
         data = super()._get_constructor_parameters()

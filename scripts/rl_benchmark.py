@@ -175,19 +175,26 @@ def training_table() -> list[str]:
 
 
 def goals_table(res: dict[str, Any]) -> list[str]:
-    """The shipped PPO policies against the RL issue's goals."""
-    lines = ["| task | split | metric | PPO | CoNi-MPC | goal | met |",
-             "| --- | --- | --- | --- | --- | --- | --- |"]
+    """The shipped RL policies (PPO, and SAC where one is shipped) against the RL issue's
+    goals."""
+    lines = ["| task | split | metric | PPO | SAC | CoNi-MPC | goal | met (PPO / SAC) |",
+             "| --- | --- | --- | --- | --- | --- | --- | --- |"]
+
+    def met(x: float | None, goal: float, op: str) -> str:
+        if x is None:
+            return "-"
+        return "yes" if (x <= goal + 1e-12 if op == "<=" else x >= goal - 1e-12) else "no"
+
     for task, checks in GOALS.items():
         for split, metric, goal, op in checks:
             by = res["splits"].get(split, {})
-            ppo, mpc = by.get("ppo", {}).get(metric), by.get("coni-mpc", {}).get(metric)
-            if ppo is None:
+            ppo, sac = by.get("ppo", {}).get(metric), by.get("sac", {}).get(metric)
+            mpc = by.get("coni-mpc", {}).get(metric)
+            if ppo is None and sac is None:
                 continue
-            met = ppo <= goal + 1e-12 if op == "<=" else ppo >= goal - 1e-12
-            lines.append(f"| {task} | {split} | {metric} | {ppo:.3f} | "
-                         f"{'-' if mpc is None else f'{mpc:.3f}'} | {op} {goal:g} | "
-                         f"{'yes' if met else 'no'} |")
+            lines.append(f"| {task} | {split} | {metric} | "
+                         + " | ".join("-" if x is None else f"{x:.3f}" for x in (ppo, sac, mpc))
+                         + f" | {op} {goal:g} | {met(ppo, goal, op)} / {met(sac, goal, op)} |")
     return lines
 
 
@@ -207,7 +214,7 @@ def markdown(res: dict[str, Any], command: str) -> str:
                          f" | {s['mean_tracking_error_true']:.3f} | {s['failure_rate']:.2f} | "
                          f"{s['success_rate']:.2f} | {extra} |")
     lines += ["", "How each shipped policy was trained:", "", *training_table(), "",
-              "Against the goals of the RL issue (PPO, the shipped checkpoints):", "",
+              "Against the goals of the RL issue (the shipped checkpoints):", "",
               *goals_table(res)]
     return "\n".join(lines)
 

@@ -475,6 +475,45 @@ def test_asymmetric_actor_ignores_the_privileged_part(tmp_path):
     assert run_episode(env, agent, seed=1)["steps"] >= 1
 
 
+def test_asymmetric_sac_actor_ignores_the_privileged_part(tmp_path):
+    """SAC's asymmetric actor-critic: the actor reads the onboard features only (so the
+    deployed policy needs no privileged input), both Q networks read all; a saved model loads
+    through the project's loader with zeros for the privileged part."""
+    import torch
+    from stable_baselines3 import SAC
+
+    from agents.sb3_policy import AsymmetricSACPolicy
+    from coni_gym.rl.sb3 import N_PRIVILEGED
+
+    venv = SB3VecEnv(HoverPointEnv, 4, privileged=True, max_episode_steps=20)
+    model = SAC(AsymmetricSACPolicy, venv, learning_starts=16, batch_size=32, seed=0,
+                verbose=0, policy_kwargs={"n_actor": N_FEATURES, "net_arch": [16, 16]})
+    model.learn(64)
+    assert model.actor.features_dim == N_FEATURES
+    assert model.critic.features_extractor.features_dim == N_FEATURES + N_PRIVILEGED
+    x = venv.reset()[:1]
+    y = x.copy()
+    y[:, N_FEATURES:] = 3.0
+    np.testing.assert_array_equal(model.predict(x, deterministic=True)[0],
+                                  model.predict(y, deterministic=True)[0])
+    a = torch.zeros((1, 4))
+    with torch.no_grad():
+        q1 = model.critic(torch.as_tensor(x), a)[0]
+        q2 = model.critic(torch.as_tensor(y), a)[0]
+    assert not torch.allclose(q1, q2)  # the critics read it
+    with pytest.raises(ValueError, match="share_features_extractor must be false"):
+        SAC(AsymmetricSACPolicy, venv, policy_kwargs={"n_actor": N_FEATURES,
+                                                      "share_features_extractor": True})
+    model.save(tmp_path / "model.zip")
+    (tmp_path / "coni_gym.json").write_text(json.dumps(
+        {"task": "hover", "algo": "sac", "obs": "adapter", "features": "v1",
+         "actor_obs_dim": N_FEATURES}))
+    env = make_env("hover", max_episode_steps=30)
+    agent = make_agent(str(tmp_path / "model.zip"), env)
+    assert run_episode(env, agent, seed=1)["steps"] >= 1
+    assert agent.fallbacks == 0
+
+
 def test_shaping_curriculum_and_metadata(tmp_path):
     with pytest.raises(ValueError, match="shaping: unknown"):
         SB3VecEnv(HoverPointEnv, 2, shaping={"precisoin": 1.0})
@@ -490,8 +529,9 @@ def test_shaping_curriculum_and_metadata(tmp_path):
         v.step_async(np.zeros((2, 4), np.float32))
     r0, r1 = base.step_wait()[1], shaped.step_wait()[1]
     assert np.all(r1 > r0 + 1.0)  # near the point: exp(-e/0.1) ~ 1, weight 2
-    with pytest.raises(ValueError, match="privileged"):
-        load_train_config(None, algo="sac", privileged=True)
+    with pytest.raises(ValueError, match="needs algo ppo or sac, got 'td3'"):
+        load_train_config(None, algo="td3", privileged=True)
+    assert load_train_config(None, algo="sac", privileged=True).privileged
     with pytest.raises(ValueError, match="max_wall_minutes"):
         load_train_config(None, max_wall_minutes=0)
 

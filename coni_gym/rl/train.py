@@ -161,7 +161,7 @@ class TrainConfig:
     #: v2 and the non-inertial frame's velocity and fictitious acceleration) or "v1in" (36, v1,
     #: those and the integral)
     features: str = "v1"
-    #: PPO only: an asymmetric actor-critic, the critic also reads the privileged truth
+    #: PPO and SAC: an asymmetric actor-critic, the critic also reads the privileged truth
     privileged: bool = False
     #: with privileged: the critic also reads the episode's running mean e_i over the failure
     #: threshold (the success rule, and so the landing bonus, depends on it)
@@ -211,8 +211,9 @@ class TrainConfig:
             check_oversample(self.oversample)
         except ValueError as err:
             raise ConfigError(str(err)) from None
-        if self.privileged and self.algo != "ppo":
-            raise ConfigError("privileged (an asymmetric actor-critic) needs algo: ppo")
+        if self.privileged and self.algo not in ("ppo", "sac"):
+            raise ConfigError(f"privileged (an asymmetric actor-critic) needs algo ppo or sac, "
+                              f"got {self.algo!r}")
         bad_keys = sorted(set(self.curriculum.keys) - {"v", "omega", "r"})
         if bad_keys:
             raise ConfigError(f"curriculum.keys: unknown {bad_keys}; valid: v, omega, r")
@@ -372,9 +373,9 @@ def train(cfg: TrainConfig, out: str | Path, progress: bool = True) -> dict[str,
     policy: Any = "MlpPolicy"
     policy_kwargs = dict(cfg.policy_kwargs)
     if cfg.privileged:
-        from agents.sb3_policy import AsymmetricActorCriticPolicy
+        from agents.sb3_policy import AsymmetricActorCriticPolicy, AsymmetricSACPolicy
 
-        policy = AsymmetricActorCriticPolicy
+        policy = AsymmetricSACPolicy if cfg.algo == "sac" else AsymmetricActorCriticPolicy
         policy_kwargs["n_actor"] = venv.n_features
     prior_curve: list[dict[str, Any]] = []
     prior_wall = 0.0
