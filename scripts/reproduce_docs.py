@@ -589,7 +589,7 @@ def step_others(ctx: dict[str, Any]) -> None:
                             ("rl_benchmark.py", []),  # the table in docs/rl.md
                             ("viz_docs.py", [])):
         print(f"others: {script}", file=sys.stderr)
-        extra = (["--agents", "ppo,rlzoo_ppo_hover,coni-mpc,cascaded", "--cache", ""]
+        extra = (["--agents", "ppo,sac,rlzoo_ppo_hover,coni-mpc,cascaded", "--cache", ""]
                  if script == "rl_benchmark.py" else [])
         subprocess.run([sys.executable, str(ROOT / "scripts" / script), *extra], cwd=ROOT,
                        check=True, stdout=subprocess.DEVNULL,

@@ -81,6 +81,13 @@
 #   This config with timesteps 11M (the learning rate then reaches zero by the 15 minutes'
 #   end), 10.2M steps at 11.3k steps/s: its best (its last, 10.2M) 0.8125 and 0.722 (0.765 of
 #   the 34); its last four checkpoints 0.735-0.765.
+#   This config with action_scale 1.15 (thrust up to the full 20 m/s^2, which CoNi-MPC uses in
+#   the fast-deck starts that fail), 9.9M steps at 11.0k steps/s (a slower day): it landed
+#   nothing on landing-val before 9.5M steps; its best (its last, 9.9M) 0.8125 and 0.556 (0.676
+#   of the 34), e_true 0.247 m.
+#   This config with n_epochs 5 (half the gradient steps per rollout): 16.9k steps/s, so it
+#   reached its 14M timesteps in 13.8 min, but it learned to land later (from 10.5M steps); its
+#   best (13.0M) 0.688 and 0.611 (0.647 of the 34).
 algo: ppo
 task: landing
 timesteps: 14000000

@@ -1,0 +1,91 @@
+algo: sac
+task: hover
+timesteps: 20000000
+seed: 0
+num_envs: 32
+env:
+  target:
+  - circle
+  - s-shape
+  - random
+  - deck
+  noise: paper
+  randomize:
+    r:
+    - 0.3
+    - 3.0
+    v:
+    - 0.0
+    - 2.0
+    omega:
+    - 0.0
+    - 2.0
+action_scale: 1.0
+algo_kwargs:
+  buffer_size: 1000000
+  learning_starts: 10000
+  batch_size: 512
+  train_freq: 1
+  gradient_steps: 1
+  learning_rate: 0.00073
+  gamma: 0.99
+  tau: 0.01
+  ent_coef: auto
+  use_sde: true
+policy_kwargs:
+  net_arch:
+  - 64
+  - 64
+  optimizer_kwargs:
+    fused: true
+  log_std_init: -3.0
+eval:
+  every_steps: 250000
+  configs:
+  - - 1.0
+    - 1.0
+    - 0.71
+    - circle
+  - - 0.3
+    - 1.0
+    - 1.0
+    - circle
+  - - 2.0
+    - 1.5
+    - 1.5
+    - random
+  - - 2.5
+    - 2.0
+    - 1.0
+    - s-shape
+  - - 1.5
+    - 1.0
+    - 1.0
+    - deck
+  episodes: 1
+  seed: 10000
+  max_episode_steps: null
+  keep_checkpoints: true
+torch_threads: 1
+update_threads: null
+lr_schedule: constant
+max_wall_minutes: 15.0
+features: v1i
+privileged: true
+critic_mean_error: false
+shaping:
+  progress: 10.0
+  precision: 1.0
+  precision_scale: 0.1
+curriculum:
+  start: 0.2
+  until: 0.4
+  keys:
+  - v
+  - omega
+  - r
+  pace: budget
+resume: null
+idle_on_touchdown: true
+start_noise: {}
+oversample: {}
