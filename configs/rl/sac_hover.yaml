@@ -13,8 +13,10 @@
 # its kept checkpoints (eval.keep_checkpoints) on hover-val and hover-val-wide by
 # scripts/select_checkpoint.py (its table: selection.json beside the model): 1.25M steps,
 # hover-val success 0.938, hover-val-wide 0.833, e_true 0.228 m over the two: 0.882 of the 34
-# episodes (the shipped PPO hover: 0.971, 0.121 m). Runs before it, same 15 minutes and
+# episodes (the shipped PPO hover: 0.971, 0.121 m). Other runs, same 15 minutes and
 # selection:
+#   64 envs (otherwise this config): 3.6M steps at 4.0k steps/s, its best (3.5M) hover-val
+#     0.875, hover-val-wide 0.778 (0.824 of the 34), e_true 0.163 m;
 #   batch 256 and learning rate 5e-4: 2.3M steps at 2.5k steps/s, its best (2.25M) hover-val
 #     0.938, hover-val-wide 0.667 (0.794 of the 34), e_true 0.210 m;
 #   the config before (feature set v1, no privileged, 16 envs, batch 256, tau 0.02; kept no
