@@ -53,9 +53,20 @@ Coriolis-dominated manoeuvre in N)::
 each clipped to +-2 units. Feature set ``v1in`` (36 floats) is ``v1``, these six (27:33) and the
 integral of ``v1i`` (33:36), for hover.
 
-Actions: the policy's ``a in [-1, 1]^4`` is a change around hover,
-``env_action = clip(hover_action + scale * a, -1, 1)`` (scale 0.5: thrust +-4.5 m/s^2,
-rates +-1.57 rad/s around hover), so an untrained policy starts near hover.
+Actions (``actions``), either way an untrained policy starts near hover:
+
+* ``rates`` (collective thrust and body rates, the env's own action): the policy's
+  ``a in [-1, 1]^4`` is a change around hover, ``env_action = clip(hover_action + scale * a,
+  -1, 1)`` (scale 0.5: thrust +-4.5 m/s^2, rates +-1.57 rad/s around hover);
+* ``thrust_vector`` (a specific force with a fixed attitude loop): ``a[0:3]`` is the specific
+  force the drone should produce, in N, around hover: ``F = g e_z + scale *
+  THRUST_VECTOR_UNIT * a[0:3]`` (m/s^2), kept pointing up and within
+  ``THRUST_VECTOR_MAX_TILT_DEG`` of N's z axis, and ``a[3]`` a yaw rate ``scale *
+  THRUST_VECTOR_YAW_UNIT * a[3]`` (rad/s) added to the loop's; the attitude loop
+  (:mod:`agents.attitude`, the cascaded controller's inner loop, on the onboard estimate of the
+  attitude and the target's gyro) turns that into the env's thrust and body rates. The policy
+  then learns the outer loop only (the map from errors to force, including the frame's
+  fictitious terms), which the body-rate action leaves entangled with the attitude dynamics.
 """
 
 from __future__ import annotations
@@ -65,6 +76,7 @@ from typing import Any
 
 import numpy as np
 
+from agents.attitude import attitude_command, limit_thrust_vector
 from coni_gym.spec import OBS_FIELDS
 
 N_FEATURES = 27
@@ -100,9 +112,47 @@ def policy_features(obs: np.ndarray, g: float = 9.81) -> np.ndarray:
 
 
 def policy_to_env_action(a: np.ndarray, hover_action: np.ndarray, scale: float) -> np.ndarray:
-    """The env's normalised action for the policy's action (see the module docstring)."""
+    """The env's normalised action for the policy's ``rates`` action (module docstring)."""
     return np.clip(hover_action + scale * np.asarray(a, dtype=np.float64), -1.0, 1.0).astype(
         np.float32)
+
+
+#: the policy's action kinds (module docstring)
+ACTION_KINDS = ("rates", "thrust_vector")
+#: ``thrust_vector``: the specific force per action unit (m/s^2) and the yaw rate per unit
+#: (rad/s), both times ``action_scale``
+THRUST_VECTOR_UNIT = 10.0
+THRUST_VECTOR_YAW_UNIT = 1.0
+#: ``thrust_vector``'s attitude loop: its gain (1/s of body rate per rad of attitude error, the
+#: cascaded controller's), the largest tilt of the force from N's z axis (deg: the fast-turning
+#: landings need about 60 deg of tilt at the start) and the smallest upward force (per g)
+THRUST_VECTOR_K_ATT = 10.0
+THRUST_VECTOR_MAX_TILT_DEG = 65.0
+THRUST_VECTOR_MIN_FZ = 0.3
+
+
+def thrust_vector_to_env_action(a: np.ndarray, obs: np.ndarray, limits: Any, g: float,
+                                scale: float) -> np.ndarray:
+    """The env's normalised action(s) for the policy's ``thrust_vector`` action(s) ``a (..., 4)``
+    at observation(s) ``obs (..., 26)`` (the estimate's attitude and the target's gyro), with
+    the env's :class:`~coni_gym.spec.ActionLimits` ``limits`` (module docstring)."""
+    a = np.clip(np.asarray(a, dtype=np.float64), -1.0, 1.0)
+    o = np.asarray(obs, dtype=np.float64)
+    force = scale * THRUST_VECTOR_UNIT * a[..., 0:3]
+    force[..., 2] += g
+    force = limit_thrust_vector(force, THRUST_VECTOR_MAX_TILT_DEG, THRUST_VECTOR_MIN_FZ * g)
+    cmd = attitude_command(force, o[..., _S["rel_quat"]], o[..., _S["imu_gyro"]],
+                           THRUST_VECTOR_K_ATT)
+    cmd[..., 3] += scale * THRUST_VECTOR_YAW_UNIT * a[..., 3]
+    return np.clip(limits.to_action(cmd), -1.0, 1.0).astype(np.float32)
+
+
+def env_action(actions: str, a: np.ndarray, obs: np.ndarray, hover_action: np.ndarray,
+               limits: Any, g: float, scale: float) -> np.ndarray:
+    """The env's normalised action(s) for the policy's action(s) ``a`` of kind ``actions``."""
+    if actions == "thrust_vector":
+        return thrust_vector_to_env_action(a, obs, limits, g, scale)
+    return policy_to_env_action(a, hover_action, scale)
 
 
 #: feature set v1i's leaky integral of the position error: its time constant (s; older errors

@@ -6,7 +6,8 @@ A checkpoint is an SB3 ``.zip``; what the policy sees is stored beside it in ``c
     {"task": "hover", "algo": "ppo", "obs": "plain" | "adapter",
      "vecnormalize": "vecnormalize.pkl" | null,     # relative to the zip's folder
      "action_scale": 0.5,                            # adapter only, with features:
-     "features": "v1" | "v2" | "v1i" | "v2i" | "v2w" | "v2n" | "v1in"}
+     "features": "v1" | "v2" | "v1i" | "v2i" | "v2w" | "v2n" | "v1in",
+     "actions": "rates" | "thrust_vector"}          # adapter only; "rates" if absent
 
 ``obs: plain``: the policy reads the env's raw ``Box(26,)`` observation (after the frozen
 ``VecNormalize`` statistics, when there are any) and returns the env's action, as rl-zoo3 trains
@@ -36,8 +37,8 @@ from stable_baselines3.common.utils import get_device
 from stable_baselines3.sac.policies import Actor, SACPolicy
 from torch import nn
 
-from agents.sb3_features import FEATURE_SETS, error_integral_step, policy_to_env_action
-from coni_gym.spec import CONTROL_DT, IDLE_ACTION, OBS_DIM
+from agents.sb3_features import ACTION_KINDS, FEATURE_SETS, env_action, error_integral_step
+from coni_gym.spec import CONTROL_DT, IDLE_ACTION, OBS_DIM, ActionLimits
 
 CHECKPOINTS = Path(__file__).resolve().parent / "checkpoints"
 META_FILE = "coni_gym.json"
@@ -149,7 +150,7 @@ def read_metadata(path: str | Path) -> dict[str, Any]:
         meta = {"task": cfg.get("task"), "algo": cfg.get("algo") or _detect_algo(data),
                 "obs": kind, "vecnormalize": str(vn) if vn and kind == "plain" else None,
                 "action_scale": cfg.get("action_scale", 0.5),
-                "features": cfg.get("features", "v1")}
+                "features": cfg.get("features", "v1"), "actions": cfg.get("actions", "rates")}
     kind = meta.get("obs")
     if kind not in OBS_KINDS:
         raise CheckpointError(
@@ -164,6 +165,9 @@ def read_metadata(path: str | Path) -> dict[str, Any]:
             raise CheckpointError(f"{path}: unknown feature set {fs!r}; valid: "
                                   f"{sorted(FEATURE_SETS)}")
         want = (FEATURE_SETS[fs].dim,)
+        if meta.setdefault("actions", "rates") not in ACTION_KINDS:
+            raise CheckpointError(f"{path}: unknown actions {meta['actions']!r}; valid: "
+                                  f"{ACTION_KINDS}")
     else:
         want = (OBS_DIM,)
     # an asymmetric actor-critic's observation has the critic's privileged part after the
@@ -230,6 +234,12 @@ class SB3Policy:
         self.feature_set = FEATURE_SETS[features]
         self.env = env
         self.meta = dict(meta or {})
+        #: the policy's action kind (agents.sb3_features): "rates" or "thrust_vector"
+        self.actions = self.meta.get("actions", "rates")
+        if self.actions not in ACTION_KINDS:
+            raise ValueError(f"actions must be one of {ACTION_KINDS}, got {self.actions!r}")
+        self.limits = getattr(env.unwrapped, "limits", None) if env is not None else None
+        self.limits = self.limits or ActionLimits()
         if not isinstance(idle_on_touchdown, bool):
             raise ValueError(f"sb3 policy: 'idle_on_touchdown' must be true or false, got "
                              f"{idle_on_touchdown!r}")
@@ -307,7 +317,8 @@ class SB3Policy:
             return self._safe.copy()
         if self.obs == "plain":
             return np.clip(np.asarray(a, dtype=np.float32), -1.0, 1.0)
-        return policy_to_env_action(a, self.hover_action, self.action_scale)
+        return env_action(self.actions, a, o, self.hover_action, self.limits, self.g,
+                          self.action_scale)
 
     def _critic_dim(self) -> int:
         return int(self.model.observation_space.shape[0]) - int(self.n_actor or 0)

@@ -84,7 +84,7 @@ def test_training_writes_model_config_and_curve(tmp_path):
         assert (tmp_path / "run" / f).exists(), f
     meta = json.loads((tmp_path / "run" / "coni_gym.json").read_text())
     assert meta == {"task": "hover", "algo": "ppo", "obs": "adapter", "vecnormalize": None,
-                    "action_scale": 0.5, "features": "v1"}
+                    "action_scale": 0.5, "features": "v1", "actions": "rates"}
     assert summary["timesteps"] >= 2048 and summary["steps_per_s"] > 0
     assert list((tmp_path / "run" / "tb").iterdir())  # TensorBoard event files
 

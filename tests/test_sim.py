@@ -3,7 +3,7 @@
 import numpy as np
 import pytest
 
-from agents.cascaded import Cascaded
+from agents.cascaded import Cascaded, CascadedConfig
 from coni_gym.sim.contact import ContactConfig
 from coni_gym.sim.profiles import draw_dynamics, make_sim_profile
 from coni_gym.sim.quadrotor import DRONE_PARAM_DIM, hover_state, integrate_drones
@@ -24,7 +24,7 @@ def _fly(n_sub, prm, start, seconds=15.0, dt=0.01):
     """15 s of manoeuvring flight: the cascaded controller (in W, target at rest) chasing a
     figure-8 of 3 m x 2 m at up to about 3 m/s with climbs, integrated with ``n_sub`` sub-steps.
     Closed loop, as flown, so integration errors are not amplified by open-loop drift."""
-    ctrl = Cascaded()
+    ctrl = Cascaded(config=CascadedConfig(max_tilt_deg=45.0))  # the flight this test was sized on
     state = hover_state(start, G)
     cmd = np.zeros((len(start), 4))
     obs = np.zeros(26)

@@ -1,3 +1,16 @@
+# PPO on HoverPoint over the paper's fixed-point ranges, as described below, with actions
+# thrust_vector (agents/sb3_features.py): the policy gives the specific force in N around hover
+# (action_scale 1.5: +-15 m/s^2 per axis) and a fixed attitude loop, the cascaded controller's
+# inner loop (agents/attitude.py), turns it into thrust and body rates, so the policy learns
+# the outer loop only. The shipped checkpoint is this config's run (seed 0; 3.0M steps in 15
+# min at 3.3k steps/s on a slow day), chosen among its four kept checkpoints (1.5M-3.0M steps,
+# eval.keep_checkpoints) on hover-val and hover-val-wide by scripts/select_checkpoint.py
+# (selection.json beside the model): its last, 3.0M steps, success 1.0 on both, e_true 0.024 m
+# over the 34 episodes (the others 0.026-0.034 m, all with success 1.0). The body-rate policy
+# shipped before (actions rates, action_scale 1.0, otherwise this config; 3.0M of 5.0M steps):
+# 0.971 of the 34, e_true 0.121 m.
+#
+# The runs before, all with actions rates (the env's thrust and body rates around hover):
 # PPO on HoverPoint over the paper's fixed-point ranges: (r, v, omega) drawn per episode in
 # [0.3, 3] x [0, 2] x [0, 2] (r from 0.3 to cover Table II's r = 0.3), circle, s-shape, random
 # and deck targets (a quarter of the 64 envs each), paper noise. Asymmetric actor-critic (the
@@ -56,7 +69,8 @@ features: v1i
 privileged: true
 shaping: {progress: 10.0, precision: 1.0, precision_scale: 0.1}
 curriculum: {start: 0.2, until: 0.4, keys: [v, omega, r]}
-action_scale: 1.0
+action_scale: 1.5
+actions: thrust_vector
 algo_kwargs:
   n_steps: 64
   batch_size: 2048
@@ -71,7 +85,8 @@ policy_kwargs:
   net_arch: {pi: [128, 128], vf: [256, 256]}
   log_std_init: -1.7
 eval:
-  every_steps: 1000000
+  every_steps: 500000
+  keep_checkpoints: true
   configs: [[1.0, 1.0, 0.71, circle], [0.3, 1.0, 1.0, circle], [2.0, 1.5, 1.5, random],
             [2.5, 2.0, 1.0, s-shape], [1.5, 1.0, 1.0, deck]]
   episodes: 1

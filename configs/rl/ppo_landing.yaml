@@ -1,4 +1,25 @@
 # PPO on Landing over the paper's fixed-plan ranges: start range r in [3, 5] m, v in [0, 2] m/s,
+# omega in [0, 2] rad/s, circle, s-shape, random and deck targets, paper noise; features v2n,
+# asymmetric actor-critic, the shaping and curriculum described below; at most 15 minutes of
+# wall time. Actions thrust_vector (agents/sb3_features.py): the policy gives the specific force
+# in N around hover (action_scale 1.5: +-15 m/s^2 per axis) and a fixed attitude loop, the
+# cascaded controller's inner loop (agents/attitude.py), turns it into thrust and body rates,
+# so the policy learns the outer loop only. The shipped checkpoint is this config's run (seed 1;
+# 8.6M steps at 9.6k steps/s: the attitude loop's arithmetic makes the step slower), chosen
+# among its seven kept checkpoints on landing-val and landing-val-wide by
+# scripts/select_checkpoint.py (selection.json beside the model): 8.0M steps, landing-val
+# 0.938, landing-val-wide 0.778, e_true 0.138 m over the two: 0.853 of the 34 episodes (its
+# other checkpoints 0.735-0.853). The body-rate policy shipped before (actions rates,
+# action_scale 1.0, otherwise this config; 11.4M steps): 0.8125 and 0.778, 0.794 of the 34,
+# e_true 0.390 m. On the benchmark, landing-heldout 0.81 against its 0.56: the fast-turning
+# deck starts that it lost in the first two seconds now land (those that still fail land, but
+# off the plan's track by more than the 0.30 m mean). The same config with timesteps 9M (the
+# learning rate then reaches zero, and the curriculum its full ranges at 3.6M steps, within the
+# 15 minutes; 9.0M steps at 10.0k steps/s): its best of twelve kept checkpoints (8.5M) 0.75 and
+# 0.722, 0.735 of the 34, e_true 0.267 m; not shipped.
+#
+# The runs before, all with actions rates (the env's thrust and body rates around hover):
+# PPO on Landing over the paper's fixed-plan ranges: start range r in [3, 5] m, v in [0, 2] m/s,
 # omega in [0, 2] rad/s, circle, s-shape, random and deck targets, paper noise. Features v2n
 # (the plan ahead), asymmetric actor-critic, a precision term and a bonus for a landing that
 # stayed landed (without it hovering over the pad pays about as much as landing); curriculum
@@ -104,7 +125,8 @@ privileged: true
 critic_mean_error: true
 shaping: {progress: 10.0, precision: 1.0, precision_scale: 0.1, touchdown_bonus: 600.0}
 curriculum: {start: 0.1, until: 0.4, keys: [v, omega], pace: steps}
-action_scale: 1.0
+action_scale: 1.5
+actions: thrust_vector
 algo_kwargs:
   n_steps: 64
   batch_size: 8192

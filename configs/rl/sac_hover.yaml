@@ -1,3 +1,14 @@
+# SAC on HoverPoint, as described below, with actions thrust_vector (agents/sb3_features.py):
+# the policy gives the specific force in N around hover (action_scale 1.5: +-15 m/s^2 per axis)
+# and the cascaded controller's attitude loop (agents/attitude.py) turns it into thrust and
+# body rates. The shipped checkpoint is this config's run (seed 0; 1.8M steps in 15 min at
+# 2.0k steps/s), chosen among its five kept checkpoints on hover-val and hover-val-wide by
+# scripts/select_checkpoint.py (selection.json beside the model): 1.5M steps, hover-val 1.0,
+# hover-val-wide 0.944, e_true 0.088 m: 0.971 of the 34 episodes (its others 0.882-0.971,
+# 0.115-0.272 m). The body-rate SAC shipped before (actions rates, action_scale 1.0, otherwise
+# this config): 0.882 of the 34, e_true 0.228 m.
+#
+# The runs before, all with actions rates (the env's thrust and body rates around hover):
 # SAC on HoverPoint, same episodes as configs/rl/ppo_hover.yaml ((r, v, omega) in
 # [0.3, 3] x [0, 2] x [0, 2], circle, s-shape, random and deck targets, paper noise, curriculum on
 # v, omega and r), actions over the whole box around hover (action_scale 1) and the same
@@ -39,7 +50,8 @@ features: v1i
 privileged: true
 shaping: {progress: 10.0, precision: 1.0, precision_scale: 0.1}
 curriculum: {start: 0.2, until: 0.4, keys: [v, omega, r]}
-action_scale: 1.0
+action_scale: 1.5
+actions: thrust_vector
 algo_kwargs:
   buffer_size: 1000000
   learning_starts: 10000

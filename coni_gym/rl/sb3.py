@@ -7,7 +7,9 @@ What it adds to the env for training (all optional, all off by default):
   episode; ``v2i``: 39, v2 and that integral; ``v2w``: 42, v2 and the errors on a wider scale;
   ``v2n``: 42, v2 and the non-inertial frame's velocity and fictitious acceleration; ``v1in``:
   36, v1, those and the integral), see
-  :mod:`agents.sb3_features`; actions are a change around hover.
+  :mod:`agents.sb3_features`; actions (``actions``) are a change around hover, of the thrust
+  and body rates (``rates``) or of a specific force turned into them by a fixed attitude loop
+  (``thrust_vector``).
 * ``privileged``: an asymmetric actor-critic's observation, ``[features, truth]``: the critic
   (training only) also reads :func:`privileged_state` (true errors, the target's rates, the
   drone's rates and thrust, episode time, task progress); the actor reads the features only.
@@ -59,9 +61,10 @@ from gymnasium.vector import AutoresetMode
 from stable_baselines3.common.vec_env import VecEnv
 
 from agents.sb3_features import (
+    ACTION_KINDS,
     FEATURE_SETS,
+    env_action,
     error_integral_step,
-    policy_to_env_action,
     task_lookahead,
 )
 from coni_gym.dynamics import quat_mul
@@ -174,9 +177,13 @@ class SB3VecEnv(VecEnv):
                  shaping: dict[str, float] | None = None, plan_cache_step: float = 0.05,
                  idle_on_touchdown: bool = True, critic_mean_error: bool = False,
                  start_noise: dict[str, float] | None = None,
-                 oversample: dict[str, Any] | None = None, **env_kwargs: Any) -> None:
+                 oversample: dict[str, Any] | None = None, actions: str = "rates",
+                 **env_kwargs: Any) -> None:
         if features not in FEATURE_SETS:
             raise ValueError(f"features must be one of {sorted(FEATURE_SETS)}, got {features!r}")
+        if actions not in ACTION_KINDS:
+            raise ValueError(f"actions must be one of {ACTION_KINDS}, got {actions!r}")
+        self.actions = actions
         shaping = dict(shaping or {})
         self.gamma = float(shaping.pop("gamma", 0.99))
         valid = ("precision", "precision_scale", "progress", "touchdown_bonus")
@@ -193,7 +200,9 @@ class SB3VecEnv(VecEnv):
         self.task = self.venv.task
         self.action_scale = action_scale
         self.hover_action = self.runner.hover_action.copy()
+        self.limits = self.runner.limits
         self.g = self.runner.g
+        self._last_obs: np.ndarray | None = None  # the raw observation the next action answers
         self.features = features
         self.n_features = FEATURE_SETS[features].dim
         self.privileged = bool(privileged)
@@ -317,6 +326,7 @@ class SB3VecEnv(VecEnv):
     # -- VecEnv ------------------------------------------------------------------------------------
     def reset(self) -> np.ndarray:
         obs, _ = self.venv.reset(seed=self._seed)
+        self._last_obs = obs
         self._touched[:] = False
         self._seed += self.num_envs  # a later reset() draws new episodes
         self._prev_err = np.linalg.norm(self.runner.rel[:, 0:3] - self.runner.ref[:, 0:3], axis=1)
@@ -327,7 +337,8 @@ class SB3VecEnv(VecEnv):
                              self._integral)
 
     def step_async(self, actions: np.ndarray) -> None:
-        self._actions = policy_to_env_action(actions, self.hover_action, self.action_scale)
+        self._actions = env_action(self.actions, actions, self._last_obs, self.hover_action,
+                                   self.limits, self.g, self.action_scale)
         if self.idle_on_touchdown and self._touched.any():
             self._actions[self._touched] = IDLE_ACTION
         if self.oversample:  # for the episodes that start in this step
@@ -386,6 +397,7 @@ class SB3VecEnv(VecEnv):
                 }
             self._restart(ended)
             self._drill[ended] = self._drill_steps > 0 and self._hard_now
+        self._last_obs = obs
         self._integral = self._advance_integral(obs)
         out = self._observe(obs, self.runner.t, priv, self._integral)
         if self._drill_steps:
@@ -413,6 +425,7 @@ class SB3VecEnv(VecEnv):
                         "drill": True}  # (no "episode": drills stay out of the episode stats)
         done[rows] = True
         obs, _ = self.venv.reset(options={"reset_mask": cut})
+        self._last_obs = obs
         self._touched[rows] = False
         self._restart(rows)
         if self._integral is not None:

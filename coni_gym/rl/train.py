@@ -161,6 +161,10 @@ class TrainConfig:
     #: v2 and the non-inertial frame's velocity and fictitious acceleration) or "v1in" (36, v1,
     #: those and the integral)
     features: str = "v1"
+    #: the policy's action (agents.sb3_features): "rates" (thrust and body rates around hover,
+    #: the env's own action) or "thrust_vector" (a specific force in N around hover, turned
+    #: into thrust and body rates by a fixed attitude loop, agents.attitude)
+    actions: str = "rates"
     #: PPO and SAC: an asymmetric actor-critic, the critic also reads the privileged truth
     privileged: bool = False
     #: with privileged: the critic also reads the episode's running mean e_i over the failure
@@ -197,11 +201,13 @@ class TrainConfig:
         for name in ("timesteps", "num_envs", "torch_threads"):
             if getattr(self, name) < 1:
                 raise ConfigError(f"{name!r} must be an integer >= 1")
-        from agents.sb3_features import FEATURE_SETS
+        from agents.sb3_features import ACTION_KINDS, FEATURE_SETS
 
         if self.features not in FEATURE_SETS:
             raise ConfigError(f"features must be one of {sorted(FEATURE_SETS)}, got "
                              f"{self.features!r}")
+        if self.actions not in ACTION_KINDS:
+            raise ConfigError(f"actions must be one of {ACTION_KINDS}, got {self.actions!r}")
         if self.critic_mean_error and not self.privileged:
             raise ConfigError("critic_mean_error needs privileged: true (it is a critic input)")
         from coni_gym.rl.sb3 import check_oversample, check_start_noise
@@ -278,7 +284,7 @@ def checkpoint_metadata(cfg: TrainConfig) -> dict[str, Any]:
 
     meta: dict[str, Any] = {"task": cfg.task, "algo": cfg.algo, "obs": "adapter",
                             "vecnormalize": None, "action_scale": cfg.action_scale,
-                            "features": cfg.features}
+                            "features": cfg.features, "actions": cfg.actions}
     if cfg.privileged:
         meta["actor_obs_dim"] = FEATURE_SETS[cfg.features].dim
     return meta
@@ -364,7 +370,7 @@ def train(cfg: TrainConfig, out: str | Path, progress: bool = True) -> dict[str,
                      shaping={**cfg.shaping, "gamma": cfg.algo_kwargs.get("gamma", 0.99)},
                      idle_on_touchdown=cfg.idle_on_touchdown,
                      critic_mean_error=cfg.critic_mean_error, start_noise=cfg.start_noise,
-                     oversample=cfg.oversample,
+                     oversample=cfg.oversample, actions=cfg.actions,
                      **_vec_env_kwargs(cfg))
     algo_kwargs = dict(cfg.algo_kwargs)
     if cfg.lr_schedule == "linear":  # SB3 passes the remaining progress, 1 -> 0

@@ -20,7 +20,7 @@ env:
     omega:
     - 0.0
     - 2.0
-action_scale: 1.0
+action_scale: 1.5
 algo_kwargs:
   n_steps: 64
   batch_size: 2048
@@ -40,7 +40,7 @@ policy_kwargs:
     - 256
   log_std_init: -1.7
 eval:
-  every_steps: 1000000
+  every_steps: 500000
   configs:
   - - 1.0
     - 1.0
@@ -65,11 +65,15 @@ eval:
   episodes: 1
   seed: 10000
   max_episode_steps: null
+  keep_checkpoints: true
 torch_threads: 1
+update_threads: null
 lr_schedule: linear
 max_wall_minutes: 15.0
 features: v1i
+actions: thrust_vector
 privileged: true
+critic_mean_error: false
 shaping:
   progress: 10.0
   precision: 1.0
@@ -81,5 +85,8 @@ curriculum:
   - v
   - omega
   - r
+  pace: budget
 resume: null
 idle_on_touchdown: true
+start_noise: {}
+oversample: {}

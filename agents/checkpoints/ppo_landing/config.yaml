@@ -22,7 +22,7 @@ env:
     omega:
     - 0.0
     - 2.0
-action_scale: 1.0
+action_scale: 1.5
 algo_kwargs:
   n_steps: 64
   batch_size: 8192
@@ -73,6 +73,7 @@ update_threads: 2
 lr_schedule: linear
 max_wall_minutes: 15.0
 features: v2n
+actions: thrust_vector
 privileged: true
 critic_mean_error: true
 shaping:

@@ -20,7 +20,7 @@ env:
     omega:
     - 0.0
     - 2.0
-action_scale: 1.0
+action_scale: 1.5
 algo_kwargs:
   buffer_size: 1000000
   learning_starts: 10000
@@ -71,6 +71,7 @@ update_threads: null
 lr_schedule: constant
 max_wall_minutes: 15.0
 features: v1i
+actions: thrust_vector
 privileged: true
 critic_mean_error: false
 shaping:
