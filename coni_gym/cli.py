@@ -79,6 +79,17 @@ def _sizes(s: str) -> tuple[int, ...]:
     return tuple(_int(x.strip(), 1, MAX_VECTOR_ENVS, what) for x in s.split(",") if x.strip())
 
 
+def _address(s: str) -> str:
+    """A Ray cluster's address, its syntax checked before anything loads."""
+    from coni_gym.experiments.sweep import check_address_syntax
+
+    try:
+        check_address_syntax(s)
+    except ValueError as err:
+        raise argparse.ArgumentTypeError(str(err)) from None
+    return s
+
+
 def _agent_name(s: str) -> str:
     from agents import AGENT_NAMES, is_import_spec
 
@@ -170,7 +181,7 @@ def build_parser() -> argparse.ArgumentParser:
     bk.add_argument("--out", default=None,
                     help="keep per-episode rows (Parquet, resumable), summary.json and "
                          "scorecard.md in this directory (created if missing)")
-    bk.add_argument("--address", default=None,
+    bk.add_argument("--address", type=_address, default=None,
                     help="an existing Ray cluster, HOST:PORT or ray://HOST:PORT (default: a "
                          "local Ray instance)")
     bk.add_argument("--num-cpus", type=_positive_int, default=None,
@@ -187,7 +198,7 @@ def build_parser() -> argparse.ArgumentParser:
     sw.add_argument("--out", required=True,
                     help="results directory (Parquet parts; created if missing; locked while "
                          "the sweep runs)")
-    sw.add_argument("--address", default=None,
+    sw.add_argument("--address", type=_address, default=None,
                     help="an existing Ray cluster, HOST:PORT or ray://HOST:PORT (default: a local "
                          "Ray instance)")
     sw.add_argument("--num-cpus", type=_positive_int, default=None,
@@ -228,7 +239,7 @@ def build_parser() -> argparse.ArgumentParser:
     bs.add_argument("--agent", default="coni-mpc", choices=["coni-mpc", "world-mpc", "cascaded"])
     bs.add_argument("--num-cpus", type=_positive_int, default=None,
                     help="local Ray: worker processes (default: all cores)")
-    bs.add_argument("--address", default=None, help="an existing Ray cluster (HOST:PORT)")
+    bs.add_argument("--address", type=_address, default=None, help="an existing Ray cluster (HOST:PORT)")
     bs.add_argument("--chunk", type=_positive_int, default=32,
                     help="episodes per Ray task (batched together); default 32")
     bs.add_argument("--json", action="store_true")

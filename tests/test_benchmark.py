@@ -19,6 +19,7 @@ from coni_gym.benchmark import (
     suite_version,
 )
 from coni_gym.config import ConfigError
+from coni_gym.envs.runner import COMPILE_NOTICE
 from coni_gym.evaluation import drop_timing
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -257,7 +258,8 @@ def test_bad_spec_or_split_is_an_input_error_before_any_work(args, match, tmp_pa
     out = tmp_path / "never"
     proc = _cli("benchmark", *args, "--out", str(out), "--json", cwd=tmp_path, timeout=120)
     assert proc.returncode == 2, proc.stderr
-    lines = [ln for ln in proc.stderr.splitlines() if ln.strip()]
+    lines = [ln for ln in proc.stderr.splitlines()
+             if ln.strip() and not ln.startswith(COMPILE_NOTICE)]
     assert len(lines) == 1 and match in lines[0], proc.stderr
     err = json.loads(proc.stdout)["error"]
     assert match.split(": ", 1)[1][:20] in err["message"]

@@ -12,6 +12,7 @@ import zipfile
 import pytest
 
 from coni_gym.cli import main
+from coni_gym.envs.runner import COMPILE_NOTICE
 from coni_gym.evaluation import drop_timing
 
 NOWHERE = "/nonexistent-coni-gym-dir/a/b"  # no parent: nothing may be created under /
@@ -35,7 +36,8 @@ def assert_input_error(capfd, argv, *names, json_flag=True):
     rc, out, err = _call(capfd, argv)
     assert rc == 2, (rc, out, err)
     assert out == "", out
-    lines = err.splitlines()
+    # (the one-time notice of a first kernel compile may precede the error on a fresh clone)
+    lines = [ln for ln in err.splitlines() if not ln.startswith(COMPILE_NOTICE)]
     assert len(lines) == 1, err
     assert lines[0].startswith("coni-gym") and ": error: " in lines[0], lines[0]
     for n in names:
@@ -49,7 +51,7 @@ def assert_input_error(capfd, argv, *names, json_flag=True):
     assert set(obj) == {"error"} and set(obj["error"]) == {"type", "message"}, obj
     for n in names:
         assert n in obj["error"]["message"], (n, obj)
-    assert len(err.splitlines()) == 1, err
+    assert len([ln for ln in err.splitlines() if not ln.startswith(COMPILE_NOTICE)]) == 1, err
     return lines[0]
 
 

@@ -123,6 +123,8 @@ def _finish_step(est, imu_filt, ref, metrics, active, lo, hi, max_steps, steps, 
 
 
 _compile_notice_shown = False
+#: the start of the one stderr line of a first compile (tests tell it from an error line)
+COMPILE_NOTICE = "coni-gym: compiling the simulator kernels"
 
 
 def _compile_notice() -> None:
@@ -140,8 +142,8 @@ def _compile_notice() -> None:
     found = (any(Path(root).rglob(marker)) if root
              else any((Path(__file__).resolve().parent / "__pycache__").glob(marker)))
     if not found:
-        print("coni-gym: compiling the simulator kernels (first use on this machine: ~10 s; "
-              "cached afterwards)", file=sys.stderr)
+        print(f"{COMPILE_NOTICE} (first use on this machine: ~10 s; cached afterwards)",
+              file=sys.stderr)
 
 
 class EpisodeRunner:

@@ -496,15 +496,25 @@ def _write_part(out: Path, rows: list[dict[str, Any]]) -> Path:
 
 
 # -- Ray --------------------------------------------------------------------------------------
-def check_address(address: str, timeout: float = CONNECT_TIMEOUT_S) -> None:
-    """Fail fast (within ``timeout``) when a Ray cluster's address cannot be reached."""
-    if address in ("auto", "local"):
-        return
+def check_address_syntax(address: str | None) -> tuple[str, int] | None:
+    """``(host, port)`` of a Ray cluster's address, None for ``auto``, ``local`` or no address;
+    a :class:`SweepError` naming ``--address`` for anything else (checked before any work)."""
+    if address is None or address in ("auto", "local"):
+        return None
     hostport = address.removeprefix("ray://")
     host, sep, port = hostport.rpartition(":")
     if not sep or not host or not port.isdigit() or not 0 < int(port) < 65536:
         raise SweepError(f"{address!r} is not HOST:PORT, ray://HOST:PORT, auto or local",
                          arg="--address")
+    return host, int(port)
+
+
+def check_address(address: str, timeout: float = CONNECT_TIMEOUT_S) -> None:
+    """Fail fast (within ``timeout``) when a Ray cluster's address cannot be reached."""
+    hostport = check_address_syntax(address)
+    if hostport is None:
+        return
+    host, port = hostport
     try:
         with socket.create_connection((host.strip("[]"), int(port)), timeout=timeout):
             pass
