@@ -2,21 +2,30 @@
 # omega in [0, 2] rad/s, circle, s-shape, random and deck targets, paper noise; features v2n,
 # asymmetric actor-critic, the shaping and curriculum described below; at most 15 minutes of
 # wall time. Actions thrust_vector (agents/sb3_features.py): the policy gives the specific force
-# in N around hover (action_scale 1.5: +-15 m/s^2 per axis) and a fixed attitude loop, the
-# cascaded controller's inner loop (agents/attitude.py), turns it into thrust and body rates,
-# so the policy learns the outer loop only. The shipped checkpoint is this config's run (seed 1;
-# 8.6M steps at 9.6k steps/s: the attitude loop's arithmetic makes the step slower), chosen
-# among its seven kept checkpoints on landing-val and landing-val-wide by
-# scripts/select_checkpoint.py (selection.json beside the model): 8.0M steps, landing-val
-# 0.938, landing-val-wide 0.778, e_true 0.138 m over the two: 0.853 of the 34 episodes (its
-# other checkpoints 0.735-0.853). The body-rate policy shipped before (actions rates,
-# action_scale 1.0, otherwise this config; 11.4M steps): 0.8125 and 0.778, 0.794 of the 34,
-# e_true 0.390 m. On the benchmark, landing-heldout 0.81 against its 0.56: the fast-turning
-# deck starts that it lost in the first two seconds now land (those that still fail land, but
-# off the plan's track by more than the 0.30 m mean). The same config with timesteps 9M (the
-# learning rate then reaches zero, and the curriculum its full ranges at 3.6M steps, within the
-# 15 minutes; 9.0M steps at 10.0k steps/s): its best of twelve kept checkpoints (8.5M) 0.75 and
-# 0.722, 0.735 of the 34, e_true 0.267 m; not shipped.
+# in N around hover and a fixed attitude loop, the cascaded controller's inner loop
+# (agents/attitude.py), turns it into thrust and body rates, so the policy learns the outer
+# loop only. action_scale 1.8 (+-18 m/s^2 per axis): the full thrust the MPCs may use, 20 m/s^2,
+# is then reachable along any axis of N (1.5 stops a force along one axis at 15 m/s^2, below
+# the 17.4 m/s^2 of horizontal force that 20 m/s^2 leaves beside g, which the fast-turning deck
+# starts need); log_std_init -1.88 keeps the exploration noise in m/s^2 of the 1.5 run
+# (-1.7 - ln(1.8 / 1.5)). The shipped checkpoint is this config's run (seed 1; 10.6M steps at
+# 11.8k steps/s), chosen among its twelve kept checkpoints on landing-val and landing-val-wide
+# by scripts/select_checkpoint.py (selection.json beside the model): 10.5M steps, landing-val
+# 1.000, landing-val-wide 0.889, e_true 0.113 m over the two: 0.941 of the 34 episodes (its
+# other checkpoints from 6.5M steps 0.765-0.912).
+#
+# The thrust-vector run shipped before it (action_scale 1.5, log_std_init -1.7, otherwise this
+# config; seed 1, 8.6M steps at 9.6k steps/s: the attitude loop's arithmetic makes the step
+# slower), chosen among its seven kept checkpoints: 8.0M steps, landing-val 0.938,
+# landing-val-wide 0.778, e_true 0.138 m: 0.853 of the 34 (its other checkpoints 0.735-0.853).
+# The body-rate policy shipped before that (actions rates, action_scale 1.0, otherwise that
+# config; 11.4M steps): 0.8125 and 0.778, 0.794 of the 34, e_true 0.390 m. On the benchmark the
+# 1.5 run landed 0.81 of landing-heldout against the body-rate policy's 0.56: the fast-turning
+# deck starts that the body-rate policy lost in the first two seconds land (those that still
+# failed landed, but off the plan's track by more than the 0.30 m mean). The 1.5 config with
+# timesteps 9M (the learning rate then reaches zero, and the curriculum its full ranges at 3.6M
+# steps, within the 15 minutes; 9.0M steps at 10.0k steps/s): its best of twelve kept
+# checkpoints (8.5M) 0.75 and 0.722, 0.735 of the 34, e_true 0.267 m; not shipped.
 #
 # The runs before, all with actions rates (the env's thrust and body rates around hover):
 # PPO on Landing over the paper's fixed-plan ranges: start range r in [3, 5] m, v in [0, 2] m/s,
@@ -125,7 +134,7 @@ privileged: true
 critic_mean_error: true
 shaping: {progress: 10.0, precision: 1.0, precision_scale: 0.1, touchdown_bonus: 600.0}
 curriculum: {start: 0.1, until: 0.4, keys: [v, omega], pace: steps}
-action_scale: 1.5
+action_scale: 1.8
 actions: thrust_vector
 algo_kwargs:
   n_steps: 64
@@ -139,7 +148,7 @@ algo_kwargs:
 lr_schedule: linear
 policy_kwargs:
   net_arch: {pi: [128, 128], vf: [128, 128]}
-  log_std_init: -1.7
+  log_std_init: -1.88
 eval:
   every_steps: 500000
   keep_checkpoints: true

@@ -22,7 +22,7 @@ env:
     omega:
     - 0.0
     - 2.0
-action_scale: 1.5
+action_scale: 1.8
 algo_kwargs:
   n_steps: 64
   batch_size: 8192
@@ -40,7 +40,7 @@ policy_kwargs:
     vf:
     - 128
     - 128
-  log_std_init: -1.7
+  log_std_init: -1.88
 eval:
   every_steps: 500000
   configs:
