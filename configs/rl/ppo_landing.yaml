@@ -12,7 +12,9 @@
 # 11.8k steps/s), chosen among its twelve kept checkpoints on landing-val and landing-val-wide
 # by scripts/select_checkpoint.py (selection.json beside the model): 10.5M steps, landing-val
 # 1.000, landing-val-wide 0.889, e_true 0.113 m over the two: 0.941 of the 34 episodes (its
-# other checkpoints from 6.5M steps 0.765-0.912).
+# other checkpoints from 6.5M steps 0.765-0.912). The same config with seed 0 (10.0M steps at
+# 11.1k steps/s): its best of nine kept checkpoints (7.0M) 1.000 and 0.833, 0.912 of the 34,
+# e_true 0.158 m; not shipped (below seed 1 on both).
 #
 # The thrust-vector run shipped before it (action_scale 1.5, log_std_init -1.7, otherwise this
 # config; seed 1, 8.6M steps at 9.6k steps/s: the attitude loop's arithmetic makes the step
