@@ -14,7 +14,9 @@
 # 1.000, landing-val-wide 0.889, e_true 0.113 m over the two: 0.941 of the 34 episodes (its
 # other checkpoints from 6.5M steps 0.765-0.912). The same config with seed 0 (10.0M steps at
 # 11.1k steps/s): its best of nine kept checkpoints (7.0M) 1.000 and 0.833, 0.912 of the 34,
-# e_true 0.158 m; not shipped (below seed 1 on both).
+# e_true 0.158 m; not shipped (below seed 1 on both). Seed 2 (9.2M steps at 10.2k steps/s): its
+# best of eight kept checkpoints (7.5M) 0.875 and 0.722, 0.794 of the 34, e_true 0.206 m; from
+# 8.0M steps it landed nothing (0.000-0.059 of the 34): the run is not stable to the end.
 #
 # The thrust-vector run shipped before it (action_scale 1.5, log_std_init -1.7, otherwise this
 # config; seed 1, 8.6M steps at 9.6k steps/s: the attitude loop's arithmetic makes the step
