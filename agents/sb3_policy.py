@@ -238,8 +238,8 @@ class SB3Policy:
         self.actions = self.meta.get("actions", "rates")
         if self.actions not in ACTION_KINDS:
             raise ValueError(f"actions must be one of {ACTION_KINDS}, got {self.actions!r}")
-        self.limits = getattr(env.unwrapped, "limits", None) if env is not None else None
-        self.limits = self.limits or ActionLimits()
+        #: the env's action map (the thrust-vector action's commands go through it)
+        self.limits = getattr(getattr(env, "unwrapped", None), "limits", None) or ActionLimits()
         if not isinstance(idle_on_touchdown, bool):
             raise ValueError(f"sb3 policy: 'idle_on_touchdown' must be true or false, got "
                              f"{idle_on_touchdown!r}")

@@ -516,7 +516,7 @@ def check_address(address: str, timeout: float = CONNECT_TIMEOUT_S) -> None:
         return
     host, port = hostport
     try:
-        with socket.create_connection((host.strip("[]"), int(port)), timeout=timeout):
+        with socket.create_connection((host.strip("[]"), port), timeout=timeout):
             pass
     except OSError as err:
         raise SweepError(f"cannot reach a Ray cluster at {address} within {timeout:g} s: "
